@@ -1,0 +1,1 @@
+"""Layer: grippers (see DESIGN.md)."""

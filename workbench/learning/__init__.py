@@ -1,0 +1,1 @@
+"""Layer: learning (see DESIGN.md)."""

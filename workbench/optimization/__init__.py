@@ -1,0 +1,1 @@
+"""MathematicalProgram modules: plain functions, inputs -> frozen result dataclass."""

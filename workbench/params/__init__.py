@@ -1,0 +1,1 @@
+"""Frozen, cited parameter dataclasses, one module per device (bottom layer)."""

@@ -1,0 +1,82 @@
+"""Provenance of a run: code version, environment, parameters, seed, wall time, host."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+import platform
+import socket
+import subprocess
+import sys
+from datetime import datetime, timezone
+from typing import Any
+
+from workbench.paths import repo_root
+
+#: Distributions whose versions every provenance record lists (when installed).
+TRACKED_PACKAGES = (
+    "workbench",
+    "drake",
+    "numpy",
+    "scipy",
+    "pandas",
+    "matplotlib",
+    "proxsuite",
+    "scikit-learn",
+    "tqdm",
+    "torch",
+    "dask",
+    "distributed",
+)
+
+
+def git_state() -> dict[str, Any]:
+    """{"commit": sha or None, "dirty": bool or None} of the checkout the code runs from."""
+    root = repo_root()
+    if root is None:
+        return {"commit": None, "dirty": None, "note": "installed from a wheel: no checkout"}
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", *args], cwd=root, capture_output=True, text=True, check=True, timeout=10
+        ).stdout.strip()
+
+    try:
+        commit = git("rev-parse", "HEAD")
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None, "note": "git unavailable or no commit yet"}
+    try:
+        dirty = bool(git("status", "--porcelain", "--untracked-files=no"))
+    except (OSError, subprocess.SubprocessError):
+        dirty = None
+    return {"commit": commit, "dirty": dirty}
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of :data:`TRACKED_PACKAGES` ("absent" when not installed)."""
+    versions = {}
+    for name in TRACKED_PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = "absent"
+    return versions
+
+
+def now_utc() -> str:
+    """The current time, ISO 8601 in UTC."""
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def collect(**fields: Any) -> dict[str, Any]:
+    """A provenance record: git state, versions, host, Python, plus the caller's ``fields``."""
+    return {
+        "git": git_state(),
+        "packages": package_versions(),
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "host": socket.gethostname(),
+        "cpu_count": os.cpu_count(),
+        "command": sys.argv,
+        **fields,
+    }

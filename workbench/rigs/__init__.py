@@ -1,0 +1,1 @@
+"""Layer: rigs (see DESIGN.md)."""

@@ -1,0 +1,1 @@
+"""Layer: systems (see DESIGN.md)."""

@@ -1,0 +1,132 @@
+"""Inspect a device in Meshcat: live with joint sliders, or recorded to a self-contained HTML page.
+
+The only place besides the CLI and analyses that starts a Meshcat server.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatVisualizer, StartMeshcat
+from pydrake.multibody.meshcat import JointSliders
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder
+
+from workbench import atomic
+from workbench.models import add_scene, device_scene
+
+__all__ = ["view_device"]
+
+
+_STOP_BUTTON = "Stop"
+_POLL_PERIOD = 1 / 32  # [s] slider polling period of the live loop
+
+
+def _run_sliders(
+    meshcat: Meshcat,
+    diagram: Diagram,
+    plant: MultibodyPlant,
+    sliders: JointSliders,
+    timeout: float | None,
+) -> None:
+    """Publish ``diagram`` whenever a slider moves, until Stop (or Escape) or ``timeout`` [s].
+
+    A Python loop instead of ``JointSliders.Run``, which blocks in C++ and ignores Ctrl-C.
+    """
+    context = diagram.CreateDefaultContext()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    sliders_context = sliders.GetMyContextFromRoot(context)
+    meshcat.AddButton(_STOP_BUTTON, "Escape")
+    deadline = None if timeout is None else time.monotonic() + timeout
+    last = None
+    try:
+        while meshcat.GetButtonClicks(_STOP_BUTTON) == 0:
+            q = sliders.get_output_port().Eval(sliders_context)
+            if last is None or not np.array_equal(q, last):
+                plant.SetPositions(plant_context, q)
+                diagram.ForcedPublish(context)
+                last = np.array(q)
+            if deadline is not None and time.monotonic() >= deadline:
+                break
+            time.sleep(_POLL_PERIOD)
+    finally:
+        meshcat.DeleteButton(_STOP_BUTTON)
+
+
+def view_device(
+    device: str,
+    *,
+    record: Path | None = None,
+    duration: float = 2.0,
+    root: Path | None = None,
+    meshcat: Meshcat | None = None,
+    timeout: float | None = None,
+) -> Path | None:
+    """Show ``device`` in Meshcat.
+
+    Live (``record`` is None): joint sliders for every joint; blocks until Ctrl-C, the
+    Meshcat "Stop" button or ``timeout`` [s] (None: no limit), returns None. Record: simulate
+    ``duration`` [s] and write the animation as a self-contained HTML page to ``record``
+    (``*.html``), returning its path.
+
+    Raises:
+        ValueError: unknown device (lists available ones and close matches), a ``record``
+            path not ending in .html, or a non-positive ``duration``.
+    """
+    scene = device_scene(device, root)
+    if record is not None:
+        record = Path(record)
+        if record.suffix.lower() != ".html":
+            raise ValueError(f"record = {record} must be a file ending in .html.")
+        if not (math.isfinite(duration) and duration > 0):
+            raise ValueError(
+                f"duration = {duration!r} s is invalid; expected a finite value > 0 s."
+            )
+    own_meshcat = meshcat is None
+    if meshcat is None:
+        meshcat = Meshcat() if record is not None else StartMeshcat()
+    try:
+        return _show(device, scene, meshcat, record, duration, root, timeout)
+    finally:
+        meshcat.DeleteAddedControls()
+        if own_meshcat:
+            # The diagram and its visualizer hold the server in a reference cycle; collect it
+            # so the port is free when this returns.
+            del meshcat
+            gc.collect()
+
+
+def _show(
+    device: str,
+    scene: Path,
+    meshcat: Meshcat,
+    record: Path | None,
+    duration: float,
+    root: Path | None,
+    timeout: float | None,
+) -> Path | None:
+    """Build the device diagram into ``meshcat``; record it or run the sliders."""
+    builder = DiagramBuilder()
+    plant, scene_graph = add_scene(builder, scene, root=root)
+    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    if record is not None:
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        visualizer.StartRecording()
+        simulator.AdvanceTo(duration)
+        visualizer.StopRecording()
+        visualizer.PublishRecording()
+        atomic.write_text(record, meshcat.StaticHtml())
+        return record
+    sliders = builder.AddSystem(JointSliders(meshcat, plant))
+    diagram = builder.Build()
+    print(f"{device}: open {meshcat.web_url()} ; move the joint sliders; Ctrl-C or Stop ends.")
+    with contextlib.suppress(KeyboardInterrupt):
+        _run_sliders(meshcat, diagram, plant, sliders, timeout)
+    return None
