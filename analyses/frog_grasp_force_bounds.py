@@ -96,7 +96,12 @@ def run(run: Run) -> None:
     seeds = 500 if run.quick else 10_000
     exact = frog_grasp_force_bounds(params, method="global")
     multi = frog_grasp_force_bounds(
-        params, method="multistart", seeds=seeds, seed=run.seed, workers=run.options.workers
+        params,
+        method="multistart",
+        seeds=seeds,
+        seed=run.seed,
+        workers=run.options.workers,
+        progress=run.options.progress,
     )
 
     # --- paper vs workbench (values from the certified global bounds)

@@ -52,3 +52,16 @@ def test_real_cases_load_with_targets() -> None:
     assert cases["frog-multistart-10k-2workers"].target == 10.0
     assert cases["frog-global"].target == 0.010
     assert cases["frog-multistart-10k-2workers"].baseline == "frog-multistart-python-callbacks"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        ({"repeats": 0}, "repeats = 0"),
+        ({"scale": 0.0}, "scale = 0.0"),
+        ({"target": -1.0}, "target"),
+    ],
+)
+def test_bad_cases(kwargs: dict, needle: str) -> None:
+    with pytest.raises(ValueError, match=needle):
+        Case("c", "d", lambda _: None, **kwargs)

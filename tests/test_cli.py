@@ -165,3 +165,27 @@ def test_bench_writes_json_and_table(tmp_path: Path, capsys) -> None:
     assert timing["case"] == "frog-global" and timing["repeats"] == 5
     assert 0 < timing["minimum"] <= timing["median"] <= timing["maximum"]
     assert timing["target"] == 0.010 and timing["meets_target"] in (True, False)
+
+
+def test_run_outputs_reject_bad_names_and_overwrites(tmp_path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    from workbench.analyses import Analysis
+    from workbench.report import write_report
+    from workbench.runs import execute
+
+    def analysis_body(run) -> None:
+        run.table(pd.DataFrame({"x": [1.0]}), "values")
+        with pytest.raises(FileExistsError, match="already written"):
+            run.table(pd.DataFrame({"x": [2.0]}), "values")
+        with pytest.raises(ValueError, match="plain, non-empty file stem"):
+            run.figure(plt.figure(), "../escape", "caption")
+        run.metric("checked", True)
+
+    analysis = Analysis("names", "Names", "none", "checks names", 1, Path(__file__), analysis_body)
+    result = execute(analysis, RunOptions(progress=False), tmp_path)
+    assert result.ok, result.summary["error"]
+    assert result.summary["metrics"]["checked"] is True
+    assert pd.read_csv(result.path / "values.csv")["x"].tolist() == [1.0]
+    with pytest.raises(FileNotFoundError, match="is not a run folder"):
+        write_report([tmp_path], tmp_path / "report.html")

@@ -16,7 +16,6 @@ run directly as ``python analyses/<script>.py [--quick] ...``.
 from __future__ import annotations
 
 import difflib
-import importlib.util
 import re
 import sys
 from collections.abc import Callable
@@ -24,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from workbench.paths import resource_dir
+from workbench.paths import load_module, resource_dir
 
 if TYPE_CHECKING:
     from workbench.runs import Run
@@ -47,13 +46,7 @@ class Analysis:
 
 
 def _load(path: Path) -> Analysis:
-    module_name = f"workbench_analyses.{path.stem}"
-    spec = importlib.util.spec_from_file_location(module_name, path)
-    if spec is None or spec.loader is None:
-        raise ImportError(f"cannot load analysis {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[module_name] = module
-    spec.loader.exec_module(module)
+    module = load_module(path, "workbench_analyses")
     missing = [attr for attr in _REQUIRED if not hasattr(module, attr)]
     if missing:
         raise ImportError(f"analysis {path} does not define {', '.join(missing)}.")

@@ -6,16 +6,14 @@ Speed is measured here and never asserted in tests.
 
 from __future__ import annotations
 
-import importlib.util
 import statistics
-import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from workbench.paths import resource_dir
+from workbench.paths import load_module, resource_dir
 
 
 @dataclass(frozen=True)
@@ -44,6 +42,14 @@ class Case:
     baseline: str | None = None
     setup: Callable[[], Any] | None = None
     warmup: bool = True
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.repeats, int) or self.repeats < 1:
+            raise ValueError(f"Case {self.name!r}: repeats = {self.repeats!r} must be >= 1.")
+        if not self.scale > 0:
+            raise ValueError(f"Case {self.name!r}: scale = {self.scale!r} must be > 0.")
+        if self.target is not None and not self.target > 0:
+            raise ValueError(f"Case {self.name!r}: target = {self.target!r} s must be > 0.")
 
 
 @dataclass(frozen=True)
@@ -115,13 +121,7 @@ def load_cases(quick: bool, root: Path | None = None) -> list[Case]:
     root = resource_dir("benchmarks") if root is None else Path(root)
     cases: list[Case] = []
     for path in sorted(root.glob("bench_*.py")):
-        module_name = f"workbench_benchmarks.{path.stem}"
-        spec = importlib.util.spec_from_file_location(module_name, path)
-        if spec is None or spec.loader is None:
-            raise ImportError(f"cannot load benchmark module {path}")
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[module_name] = module
-        spec.loader.exec_module(module)
+        module = load_module(path, "workbench_benchmarks")
         if not hasattr(module, "cases"):
             raise ImportError(f"benchmark module {path} does not define cases(quick).")
         cases.extend(module.cases(quick))

@@ -13,24 +13,19 @@ from pathlib import Path
 DEFAULT_OUT = Path("runs")
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
-    return value
+def _int_at_least(minimum: int, what: str):
+    """An argparse type: an integer >= ``minimum``."""
 
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{what} {value} must be >= {minimum}")
+        return value
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"seed {value} must be >= 0")
-    return value
+    return parse
 
 
 def _add_run_options(parser: argparse.ArgumentParser) -> None:
@@ -43,10 +38,12 @@ def _add_run_options(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_OUT,
         help="output root (default: ./runs); runs never overwrite earlier ones",
     )
-    parser.add_argument("--seed", type=_seed, default=0, help="run seed (default 0)")
+    parser.add_argument(
+        "--seed", type=_int_at_least(0, "seed"), default=0, help="run seed (default 0)"
+    )
     parser.add_argument(
         "--workers",
-        type=_positive_int,
+        type=_int_at_least(1, "workers"),
         default=os.cpu_count() or 1,
         help="local worker processes (default: all cores); results do not depend on it",
     )

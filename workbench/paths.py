@@ -6,7 +6,10 @@ A source checkout (and an editable install) keeps them at the top of the reposit
 
 from __future__ import annotations
 
+import importlib.util
+import sys
 from pathlib import Path
+from types import ModuleType
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 RESOURCES = ("urdf", "analyses", "benchmarks")
@@ -28,6 +31,18 @@ def resource_dir(name: str) -> Path:
         f"the workbench installation at {_PACKAGE_DIR} has no {name}/ folder; reinstall with "
         f"`pip install .` from a checkout of the repository."
     )
+
+
+def load_module(path: Path, namespace: str) -> ModuleType:
+    """Import the Python file ``path`` as module ``<namespace>.<stem>`` (analyses, benchmarks)."""
+    module_name = f"{namespace}.{path.stem}"
+    spec = importlib.util.spec_from_file_location(module_name, path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[module_name] = module
+    spec.loader.exec_module(module)
+    return module
 
 
 def model_dir() -> Path:

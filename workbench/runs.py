@@ -277,5 +277,12 @@ def execute(
 
 
 def load_summary(run_dir: Path) -> dict[str, Any]:
-    """summary.json of a run folder."""
-    return json.loads((Path(run_dir) / SUMMARY_FILE).read_text())
+    """summary.json of a run folder.
+
+    Raises:
+        FileNotFoundError: if ``run_dir`` is not a run folder.
+    """
+    path = Path(run_dir) / SUMMARY_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run folder: it has no {SUMMARY_FILE}.")
+    return json.loads(path.read_text())

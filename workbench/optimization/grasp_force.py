@@ -24,6 +24,7 @@ depend on the finger count alone.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Sequence
@@ -185,6 +186,7 @@ def frog_grasp_force_bounds(
     seed: int = 0,
     solver: object | None = None,
     workers: int = 1,
+    progress: bool = False,
 ) -> GraspForceBounds:
     """Bounds on the total hard-grasp force of FROG over object shapes (004 §II-E, eq. 6).
 
@@ -197,6 +199,7 @@ def frog_grasp_force_bounds(
         seed: seed of the random initial guesses (multistart only).
         solver: a ``pydrake.solvers`` SolverId or solver instance; None lets Drake choose.
         workers: processes for the multistart (the result does not depend on it), >= 1.
+        progress: show a progress bar over the multistart's seeds.
 
     Raises:
         ValueError: on an unknown method or a non-positive ``seeds`` / ``workers``.
@@ -213,7 +216,9 @@ def frog_grasp_force_bounds(
     _check_positive_int("workers", workers)
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed = {seed!r} must be a non-negative integer.")
-    return _multistart_bounds(params, seeds=seeds, seed=int(seed), solver=solver, workers=workers)
+    return _multistart_bounds(
+        params, seeds=seeds, seed=int(seed), solver=solver, workers=workers, progress=progress
+    )
 
 
 def _check_positive_int(name: str, value: object) -> None:
@@ -457,8 +462,27 @@ class _ChunkResult:
     solver: str
 
 
+#: Seeds per unit of work of the multistart (progress granularity; one pool task each).
+_CHUNK_SEEDS = 250
+
+#: Programs built in this process, keyed by (params, solver name): built once, re-solved often.
+_PROGRAMS: dict[tuple[FrogParams, str], tuple[GraspForceProgram, GraspForceProgram]] = {}
+
+
+def _programs(
+    params: FrogParams, solver_id: object | None
+) -> tuple[GraspForceProgram, GraspForceProgram]:
+    key = (params, "default" if solver_id is None else solver_id.name())
+    if key not in _PROGRAMS:
+        _PROGRAMS[key] = (
+            GraspForceProgram(params, +1, solver_id),
+            GraspForceProgram(params, -1, solver_id),
+        )
+    return _PROGRAMS[key]
+
+
 def _solve_chunk(params: FrogParams, solver_id: object | None, guesses: np.ndarray) -> _ChunkResult:
-    programs = [GraspForceProgram(params, +1, solver_id), GraspForceProgram(params, -1, solver_id)]
+    programs = _programs(params, solver_id)
     k, n = guesses.shape
     successes = np.zeros((k, 2), dtype=bool)
     totals = np.full((k, 2), np.nan)
@@ -488,20 +512,36 @@ def count_distinct(values: np.ndarray, rtol: float = DISTINCT_OPTIMUM_RTOL) -> i
 
 
 def _multistart_bounds(
-    params: FrogParams, *, seeds: int, seed: int, solver: object | None, workers: int
+    params: FrogParams,
+    *,
+    seeds: int,
+    seed: int,
+    solver: object | None,
+    workers: int,
+    progress: bool,
 ) -> GraspForceBounds:
+    from tqdm import tqdm
+
     start = time.perf_counter()
     solver_id = _solver_id(solver)
     guesses = initial_guesses(params.finger_count, seeds, seed)
-    chunks = np.array_split(guesses, min(workers, seeds))
-    if workers == 1:
-        parts = [_solve_chunk(params, solver_id, guesses)]
-    else:
-        # Chunks keep the seed order, so the result is the same for any worker count.
-        with ProcessPoolExecutor(len(chunks), mp_context=pool_context()) as pool:
-            parts = list(
-                pool.map(_solve_chunk, [params] * len(chunks), [solver_id] * len(chunks), chunks)
+    # Chunks keep the seed order, so the result is the same for any worker count.
+    chunks = np.array_split(guesses, math.ceil(seeds / _CHUNK_SEEDS))
+    bar = tqdm(total=seeds, desc="multistart", unit="seed", disable=not progress, leave=False)
+    parts = []
+    with contextlib.ExitStack() as stack:
+        stack.callback(bar.close)
+        if workers == 1:
+            results = (_solve_chunk(params, solver_id, chunk) for chunk in chunks)
+        else:
+            pool = stack.enter_context(
+                ProcessPoolExecutor(min(workers, len(chunks)), mp_context=pool_context())
             )
+            k = len(chunks)
+            results = pool.map(_solve_chunk, [params] * k, [solver_id] * k, chunks)
+        for part in results:
+            parts.append(part)
+            bar.update(part.successes.shape[0])
     successes = np.concatenate([p.successes for p in parts])
     totals = np.concatenate([p.totals for p in parts])
     thetas = np.concatenate([p.thetas for p in parts])
