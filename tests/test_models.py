@@ -241,7 +241,7 @@ def test_build_scene_rejects_bad_time_step(package: Path) -> None:
 
 
 def test_unknown_device_lists_close_matches(package: Path, tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"available devices: pendulum\. Did you mean pendulum"):
+    with pytest.raises(ValueError, match=r"Did you mean 'pendulum'\? Available: pendulum\."):
         device_scene("pendulm", package)
     empty = tmp_path / "empty"
     empty.mkdir()

@@ -78,7 +78,7 @@ def test_live_mode_builds_sliders_and_cleans_up(package: Path, meshcat: Meshcat)
 
 
 def test_unknown_device_mentions_close_matches(package: Path, tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"unknown device 'pendulm'.*Did you mean pendulum"):
+    with pytest.raises(ValueError, match=r"unknown device 'pendulm'.*Did you mean 'pendulum'"):
         view_device("pendulm", record=tmp_path / "x.html", root=package)
 
 

@@ -15,7 +15,6 @@ run directly as ``python analyses/<script>.py [--quick] ...``.
 
 from __future__ import annotations
 
-import difflib
 import re
 import sys
 from collections.abc import Callable
@@ -23,6 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from workbench.names import unknown_name_message
 from workbench.paths import load_module, resource_dir
 
 if TYPE_CHECKING:
@@ -78,14 +78,6 @@ def discover(root: Path | None = None) -> dict[str, Analysis]:
             )
         found[analysis.name] = analysis
     return dict(sorted(found.items(), key=lambda item: (item[1].order, item[0])))
-
-
-def unknown_name_message(kind: str, name: str, known: list[str]) -> str:
-    """'unknown <kind> NAME' with close matches and the full list."""
-    close = difflib.get_close_matches(name, known, n=3, cutoff=0.5)
-    hint = f" Did you mean {', '.join(repr(c) for c in close)}?" if close else ""
-    listing = ", ".join(known) if known else "(none yet)"
-    return f"unknown {kind} {name!r}.{hint} Available: {listing}."
 
 
 def get(name: str, root: Path | None = None) -> Analysis:

@@ -158,7 +158,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from workbench.analyses import discover, unknown_name_message
+    from workbench.analyses import discover
+    from workbench.names import unknown_name_message
     from workbench.report import write_report
     from workbench.runs import create_run_dir, execute
 
@@ -202,8 +203,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from workbench import atomic, provenance
-    from workbench.analyses import unknown_name_message
     from workbench.bench import format_table, load_cases, time_case, with_ratios
+    from workbench.names import unknown_name_message
     from workbench.runs import create_run_dir
 
     cases = load_cases(args.quick)

@@ -11,7 +11,6 @@ declared there, so tests can build a temporary package beside the real one.
 
 from __future__ import annotations
 
-import difflib
 import logging
 import math
 import xml.etree.ElementTree as ET
@@ -34,6 +33,7 @@ from pydrake.multibody.plant import (
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
+from workbench.names import unknown_name_message
 from workbench.paths import model_dir
 
 MODEL_PACKAGE = "workbench_models"
@@ -170,11 +170,8 @@ def device_scene(device: str, root: Path | None = None) -> Path:
     available = devices(root)
     if device in available:
         return _root(root) / device / SCENE_FILE
-    close = difflib.get_close_matches(device, available, n=3, cutoff=0.5)
-    hint = f" Did you mean {', '.join(close)}?" if close else ""
-    listing = ", ".join(available) if available else "(none yet)"
     raise ValueError(
-        f"unknown device {device!r}; available devices: {listing}.{hint} "
+        f"{unknown_name_message('device', device, available)} "
         f"A device is a folder of {_root(root)} with a {SCENE_FILE}."
     )
 
