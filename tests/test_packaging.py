@@ -18,7 +18,8 @@ CHECK = """
 import json, workbench, workbench.paths as p
 from workbench.analyses import discover
 from workbench.bench import load_cases
-print(json.dumps({"package": workbench.__file__, "urdf": str(p.model_dir()),
+from workbench.provenance import git_state
+print(json.dumps({"package": workbench.__file__, "urdf": str(p.model_dir()), "git": git_state(),
                   "analyses": list(discover()), "cases": [c.name for c in load_cases(True)]}))
 """
 
@@ -94,6 +95,10 @@ def test_wheel_install_finds_resources(wheel: Path, tmp_path: Path) -> None:
     assert found["urdf"] == str(target / "workbench" / "_data" / "urdf")
     assert "frog-grasp-force-bounds" in found["analyses"]
     assert "frog-global" in found["cases"]
+    # provenance of a wheel install: the commit the wheel was built from
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True)
+    assert found["git"]["commit"] == head.stdout.strip()
+    assert found["git"]["dirty"] in (True, False)
 
 
 def test_checkout_resources_and_bad_name() -> None:

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import importlib.metadata
+import json
 import os
 import platform
 import socket
 import subprocess
 import sys
 from datetime import datetime, timezone
+from pathlib import Path
 from typing import Any
 
 from workbench.paths import repo_root
@@ -34,7 +36,10 @@ def git_state() -> dict[str, Any]:
     """{"commit": sha or None, "dirty": bool or None} of the checkout the code runs from."""
     root = repo_root()
     if root is None:
-        return {"commit": None, "dirty": None, "note": "installed from a wheel: no checkout"}
+        build_info = Path(__file__).resolve().parent / "_data" / "build_info.json"
+        if build_info.is_file():
+            return json.loads(build_info.read_text())
+        return {"commit": None, "dirty": None, "note": "installed without a build record"}
 
     def git(*args: str) -> str:
         return subprocess.run(
