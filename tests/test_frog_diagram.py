@@ -18,7 +18,8 @@ from workbench.grippers.frog import (
 )
 from workbench.grippers.frog_model import FrogGeometry, frog_urdf
 from workbench.optimization.grasp_force import frog_grasp_force_bounds
-from workbench.params.flexure import MaxwellParams
+from workbench.params.flexure import FROG_FLEXURE_STIFFNESS_SCALE, MaxwellParams
+from workbench.params.frog import FrogParams
 from workbench.params.objects import ObjectSpec
 from workbench.paths import model_dir
 from workbench.rigs.frog_closing import (
@@ -28,10 +29,10 @@ from workbench.rigs.frog_closing import (
     run_grasp,
 )
 
-#: The planar distal-grasp total force may exceed the simulated one by up to this fraction and
-#: fall short of it by at most PLANAR_TOLERANCE_HIGH (see test_hard_grasp_...).
-PLANAR_TOLERANCE_LOW = 0.10
-PLANAR_TOLERANCE_HIGH = 0.02
+#: Relative agreement of the simulated distal-grasp force with the planar model corrected for
+#: the flexure torque: the remaining differences are the finger lean, the contact height
+#: (62.4 mm vs l3 = 63 mm) and the distal flexure (see test_hard_grasp_force_...).
+PLANAR_TOLERANCE = 0.03
 
 
 def _simulate(config: FrogConfig, duration: float):
@@ -106,9 +107,9 @@ def test_explicit_cable_is_stable_at_the_plant_step() -> None:
 
 
 def test_static_equilibrium_cable_balances_flexures() -> None:
-    """Spring stand-in, tension limit 0.15 N, no object: after 3 s the pose is held and
+    """Spring stand-in, tension limit 1 N, no object: after 3 s the pose is held and
     cable torque + flexure torque + gravity = 0 at every joint."""
-    config = FrogConfig(flexure="spring", f_max=0.15)
+    config = FrogConfig(flexure="spring", f_max=1.0)
     frog, context = _simulate(config, 3.0)
     plant = frog.plant
     plant_context = plant.GetMyContextFromRoot(context)
@@ -119,11 +120,12 @@ def test_static_equilibrium_cable_balances_flexures() -> None:
     k_eq = config.proximal_flexure.k_eq
     tau_flexure = -k_eq * q - config.flexure_damping * v
     tau_gravity = plant.CalcGravityGeneralizedForces(plant_context)
-    assert tension[0] == pytest.approx(0.15, abs=5e-3)
+    assert tension[0] == pytest.approx(1.0, abs=5e-3)
     assert 0.2 < q[0] < 0.7  # the proximal flexures carry the motion
     assert np.max(np.abs(v)) < 1e-2  # [rad/s] creeping as T -> f: quasi-static
-    np.testing.assert_allclose(tau_cable + tau_flexure + tau_gravity, 0.0, atol=2e-4)
-    assert np.max(np.abs(tau_cable)) > 0.01  # the balance is not trivially 0 = 0
+    # residual below 1.5 % of the largest cable torque (about 0.09 N m)
+    np.testing.assert_allclose(tau_cable + tau_flexure + tau_gravity, 0.0, atol=1.3e-3)
+    assert np.max(np.abs(tau_cable)) > 0.07  # the balance is not trivially 0 = 0
 
 
 def test_backstop_engages_when_pushed_backwards() -> None:
@@ -190,8 +192,9 @@ def test_no_contact_table_is_increasing_and_below_30_percent(no_contact_table) -
     assert t.position[-1] == pytest.approx(5 * 2 * math.pi * 11.5e-3, rel=0.01)  # 361 mm
     assert np.all(np.diff(t.tension) >= 0)
     assert t.tension[-1] > t.tension[len(t.tension) // 2] > t.tension[5] >= 0
-    # 004 §II-E, Fig. 4b: deforming the flexures needs at most ~30 % of the 10 N hard tension
-    assert t.max_tension < 3.0
+    # 004 §II-E, Fig. 4b: deforming the flexures needs at most ~30 % of the 10 N hard tension;
+    # the flexure stiffness scale is calibrated on this (FROG_FLEXURE_STIFFNESS_SCALE)
+    assert t.max_tension == pytest.approx(3.0, rel=0.02)
     assert t.max_joint_angle < FrogGeometry().proximal_limit  # no limit stopped the closing
     # the smoothed table follows the raw samples
     assert np.max(np.abs(t(t.raw_position) - t.raw_tension)) < 0.05
@@ -210,19 +213,26 @@ def test_hard_grasp_touches_with_all_distal_links_at_10n(hard_grasp) -> None:
     assert run.tension[:, 0].max() <= 10.0 + 0.05
     assert run.tension[-1, 1] == pytest.approx(10.0 / math.exp(0.075 * math.pi), abs=0.05)
     np.testing.assert_allclose(run.distal_force[-1], run.distal_force[-1].mean(), rtol=0.01)
-    # the distal flexures are pushed onto their backstops (004 §II-A)
-    assert np.abs(run.joint_angles[-1, 1::2]).max() < 5e-3
+    # the contact pushes the distal links back towards their backstops (004 §II-A, Fig. 2c): the
+    # distal flexures stay within 0.1 rad of them, the proximal ones carry the closing
+    distal, proximal = run.joint_angles[-1, 1::2], run.joint_angles[-1, 0::2]
+    assert np.all(distal >= -1e-3) and distal.max() < 0.1 and proximal.min() > 0.3
 
 
 def test_hard_grasp_force_agrees_with_planar_analysis(hard_grasp) -> None:
     """Total distal force vs 004 §II-E. A sphere on the axis makes the cable a regular pentagon,
-    the planar maximum (82.73 N). The planar model assumes zero flexure stiffness: the proximal
-    flexure torque (k q ~ 0.05 N m of ~0.9 N m) lowers the simulated force by a few percent,
-    hence the asymmetric tolerance -10 % / +2 % (004 §II-E: stiffness reduces the force)."""
+    the planar maximum (82.73 N), which assumes zero flexure stiffness. The calibrated flexures
+    resist with tau_p ~ -0.26 N m each at the proximal joint, so the same moment balance
+    (004 eq. 1) with the flexure torque, F_c,i = planar_i + tau_p,i / l3, is the prediction to
+    meet within PLANAR_TOLERANCE; the uncorrected planar value stays an upper bound."""
     planar = frog_grasp_force_bounds().max_force
     simulated = float(hard_grasp.distal_force[-1].sum())
+    tau_proximal = hard_grasp.flexure_torque[0::2]
     assert planar == pytest.approx(82.734, abs=1e-3)
-    assert planar * (1 - PLANAR_TOLERANCE_LOW) <= simulated <= planar * (1 + PLANAR_TOLERANCE_HIGH)
+    assert np.all(tau_proximal < 0)  # the flexures resist the closing
+    corrected = planar + float(tau_proximal.sum()) / FrogParams().l3
+    assert simulated == pytest.approx(corrected, rel=PLANAR_TOLERANCE)
+    assert simulated < planar
 
 
 def test_soft_grasp_is_gentle(no_contact_table) -> None:
@@ -279,3 +289,12 @@ def test_unsupported_object_shape_is_rejected() -> None:
 
 def test_central_object_position_is_pad_height() -> None:
     assert central_object_position() == pytest.approx((0.0, 0.0, 0.030 + 0.063))
+
+
+def test_flexure_calibration_reproduces_the_stored_scale() -> None:
+    """004 §II-E / Fig. 4b calibration: the scale that makes the free closing peak at 3.0 N."""
+    from workbench.rigs.frog_closing import calibrate_flexure_scale
+
+    assert calibrate_flexure_scale() == pytest.approx(FROG_FLEXURE_STIFFNESS_SCALE, rel=0.02)
+    with pytest.raises(ValueError, match=r"target_peak = 12\.0 N"):
+        calibrate_flexure_scale(target_peak=12.0)

@@ -21,7 +21,13 @@ from workbench.learning.maxwell_id import (
     reaction_torque,
     recovery_errors,
 )
-from workbench.params.flexure import FROG_DISTAL_FLEXURE, FROG_PROXIMAL_FLEXURE, MaxwellParams
+from workbench.params.flexure import (
+    FROG_DISTAL_FLEXURE,
+    FROG_FLEXURE_NOMINAL,
+    FROG_FLEXURE_STIFFNESS_SCALE,
+    FROG_PROXIMAL_FLEXURE,
+    MaxwellParams,
+)
 from workbench.rigs.torsion_tester import (
     ChirpSignal,
     StaircaseSignal,
@@ -310,8 +316,13 @@ def test_servo_lag_is_a_first_order_filter() -> None:
 
 
 def test_default_flexures() -> None:
-    assert FROG_PROXIMAL_FLEXURE == FROG_DISTAL_FLEXURE == P
+    assert FROG_FLEXURE_NOMINAL == P and FROG_PROXIMAL_FLEXURE == FROG_DISTAL_FLEXURE
     assert P.instantaneous_stiffness == pytest.approx(0.137)
+    scale = FROG_FLEXURE_STIFFNESS_SCALE
+    assert FROG_PROXIMAL_FLEXURE.instantaneous_stiffness == pytest.approx(0.137 * scale)
+    assert FROG_PROXIMAL_FLEXURE.tau_branch == P.tau_branch  # same relaxation spectrum
+    with pytest.raises(ValueError, match="scale factor = 0"):
+        P.scaled(0)
     assert all(t < 5 / 3 for t in P.tau_branch[:-1]) and P.tau_branch[-1] == 100.0
     assert P.relaxation_stiffness(0.0) == pytest.approx(0.137)
     assert P.steady_state_torque(1.0) == pytest.approx(0.06)
@@ -350,5 +361,5 @@ def test_analysis_quick(tmp_path: Path) -> None:
     import pandas as pd
 
     table = pd.read_csv(run_dir / "identified_params.csv").set_index("parameter")
-    assert table.loc["k_eq", "true"] == 0.06
+    assert table.loc["k_eq", "true"] == pytest.approx(FROG_PROXIMAL_FLEXURE.k_eq, rel=1e-12)
     assert abs(table.loc["k_eq", "relative_error"]) <= RECOVERY_TOLERANCES["k_eq"]

@@ -23,6 +23,7 @@ Step response from relaxed: tau(t) = -(k_eq + sum_i k_i exp(-t/tau_i)) q0 (below
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -147,6 +148,17 @@ class MaxwellParams:
         out = self.k_eq * d + np.asarray(self.knee_torque(angle))
         return float(out) if out.ndim == 0 else out
 
+    def scaled(self, factor: float) -> MaxwellParams:
+        """The same relaxation spectrum with every stiffness (and the knee) times ``factor``."""
+        if not (math.isfinite(factor) and factor > 0):
+            raise ValueError(f"stiffness scale factor = {factor!r} must be finite and > 0.")
+        return dataclasses.replace(
+            self,
+            k_eq=self.k_eq * factor,
+            k_branch=tuple(k * factor for k in self.k_branch),
+            knee_stiffening=self.knee_stiffening * factor,
+        )
+
     def relaxation_stiffness(self, t: float | np.ndarray) -> float | np.ndarray:
         """[N m/rad] G(t) = k_eq + sum k_i exp(-t / tau_i): step torque per radian at time t [s]."""
         t = np.asarray(t, dtype=float)
@@ -156,8 +168,21 @@ class MaxwellParams:
         return float(out[0]) if t.ndim == 0 else out
 
 
+#: The flexure as estimated from its geometry and material (the defaults above).
+FROG_FLEXURE_NOMINAL = MaxwellParams()
+
+# CALIBRATED on 004 §II-E / Fig. 4b: "deforming the flexures requires a maximum of 30% of the hard
+# grasp tension", i.e. the no-contact 5 s closing peaks at 3.0 N of cable tension. The nominal
+# flexure gives 0.46 N in the FROG model, so every stiffness is scaled by the factor below; the
+# relaxation spectrum (time constants, relative weights) is unchanged. The scale lumps into the
+# flexure whatever else resists a free closing on the real gripper (bellows, guide friction),
+# which the model does not have. Reproduced by workbench.rigs.frog_closing.calibrate_flexure_scale
+# (tests/test_frog_diagram.py checks it).
+FROG_FLEXURE_STIFFNESS_SCALE = 6.6
+FROG_FLEXURE_TARGET_PEAK_TENSION = 3.0  # [N] 30 % of the 10 N hard-grasp tension, 004 §II-E
+
 # ASSUMPTION: 004 characterises one flexure design ("test flexures") and uses it at both joints;
 # the distal flexure is modelled identical to the proximal one. Pass another MaxwellParams to
 # study a stiffer distal joint.
-FROG_PROXIMAL_FLEXURE = MaxwellParams()
-FROG_DISTAL_FLEXURE = MaxwellParams()
+FROG_PROXIMAL_FLEXURE = FROG_FLEXURE_NOMINAL.scaled(FROG_FLEXURE_STIFFNESS_SCALE)
+FROG_DISTAL_FLEXURE = FROG_PROXIMAL_FLEXURE

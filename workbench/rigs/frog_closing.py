@@ -21,12 +21,18 @@ from pydrake.systems.analysis import Simulator
 
 from workbench import atomic
 from workbench.grippers.frog import FrogConfig, FrogDiagram, build_frog_diagram
+from workbench.params.flexure import (
+    FROG_FLEXURE_NOMINAL,
+    FROG_FLEXURE_TARGET_PEAK_TENSION,
+    MaxwellParams,
+)
 from workbench.params.objects import ObjectSpec
 
 __all__ = [
     "DEFAULT_OBJECT",
     "GraspRun",
     "NoContactTable",
+    "calibrate_flexure_scale",
     "measure_no_contact_table",
     "record_grasp_html",
     "run_grasp",
@@ -98,6 +104,8 @@ class GraspRun:
         contact_force: [N] normal contact force per link (k, 2n): proximal links of fingers
             0..n-1, then distal links.
         finger_count: n.
+        flexure_torque: [N m] torque of each flexure on its joint at the last sample (2n,), in
+            the order of ``joint_angles`` (the plant's net actuation: PD + knee term).
     """
 
     mode: str
@@ -108,6 +116,7 @@ class GraspRun:
     joint_angles: np.ndarray
     contact_force: np.ndarray
     finger_count: int
+    flexure_torque: np.ndarray
 
     @property
     def proximal_force(self) -> np.ndarray:
@@ -157,6 +166,13 @@ def _run(frog: FrogDiagram) -> GraspRun:
         joint_angles=_frozen(state[frog.joint_angle_indices()].T),
         contact_force=_frozen(frog.contact_log.FindLog(context).data().T),
         finger_count=frog.config.geometry.finger_count,
+        flexure_torque=_frozen(
+            np.array(
+                frog.plant.get_net_actuation_output_port().Eval(
+                    frog.plant.GetMyContextFromRoot(context)
+                )
+            )
+        ),
     )
 
 
@@ -194,6 +210,33 @@ def measure_no_contact_table(
         duration=duration,
         max_joint_angle=float(run.joint_angles.max()),
     )
+
+
+def calibrate_flexure_scale(
+    target_peak: float = FROG_FLEXURE_TARGET_PEAK_TENSION,
+    nominal: MaxwellParams = FROG_FLEXURE_NOMINAL,
+    duration: float = 5.0,
+) -> float:
+    """The flexure stiffness scale at which the no-contact closing peaks at ``target_peak`` [N].
+
+    004 §II-E / Fig. 4b: a free 5 s closing needs at most 30 % of the 10 N hard-grasp tension.
+    The peak f_nc is nearly proportional to the scale (quasi-static closing against the
+    flexures; the cable stretch bends it slightly), so a proportional guess from the nominal
+    flexure is refined by one secant step.
+    """
+    if not (math.isfinite(target_peak) and 0 < target_peak < 10.0):
+        raise ValueError(f"target_peak = {target_peak!r} N must be in (0, 10) N (below f_max).")
+
+    def peak(scale: float) -> float:
+        flexure = nominal.scaled(scale)
+        config = FrogConfig(proximal_flexure=flexure, distal_flexure=flexure)
+        return float(measure_no_contact_table(config, duration).tension.max())
+
+    s0 = 1.0
+    f0 = peak(s0)
+    s1 = s0 * target_peak / f0
+    f1 = peak(s1)
+    return s1 + (target_peak - f1) * (s1 - s0) / (f1 - f0)
 
 
 def _grasp_config(
