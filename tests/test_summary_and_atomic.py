@@ -78,6 +78,7 @@ def test_atomic_write_replaces_whole_file(tmp_path: Path) -> None:
     target = tmp_path / "a" / "summary.json"
     atomic.write_json(target, {"x": 1})
     assert target.read_text() == '{\n  "x": 1\n}\n'
+    assert target.stat().st_mode & 0o777 == 0o666 & ~_current_umask()  # not mkstemp's 0600
 
     def broken(handle) -> None:
         handle.write(b"partial")
@@ -87,6 +88,14 @@ def test_atomic_write_replaces_whole_file(tmp_path: Path) -> None:
         atomic.atomic_write(target, broken)
     assert target.read_text() == '{\n  "x": 1\n}\n'  # the old file survives intact
     assert [p.name for p in target.parent.iterdir()] == ["summary.json"]  # no temp file left
+
+
+def _current_umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def test_atomic_json_rejects_nan(tmp_path: Path) -> None:

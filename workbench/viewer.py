@@ -15,6 +15,7 @@ import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, StartMeshcat
 from pydrake.multibody.meshcat import JointSliders
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
@@ -57,6 +58,26 @@ def _run_sliders(
             time.sleep(_POLL_PERIOD)
     finally:
         meshcat.DeleteButton(_STOP_BUTTON)
+
+
+def frame_camera(meshcat: Meshcat, plant: MultibodyPlant) -> None:
+    """Point the Meshcat camera at the plant's bodies (default pose) from a 3/4 view.
+
+    The distance is 2.5 times the largest distance of a body origin from their centroid, at
+    least 0.25 m, so a 0.2 m gripper and a 1 m robot both fill the view.
+    """
+    context = plant.CreateDefaultContext()
+    world = plant.world_body()
+    bodies = [plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies())]
+    p_WB = np.array(
+        [plant.EvalBodyPoseInWorld(context, b).translation() for b in bodies if b != world]
+    )
+    if p_WB.size == 0:
+        return
+    target = p_WB.mean(axis=0)
+    radius = max(float(np.max(np.linalg.norm(p_WB - target, axis=1))), 0.1)
+    direction = np.array([1.0, 0.8, 0.7]) / np.linalg.norm([1.0, 0.8, 0.7])
+    meshcat.SetCameraPose(target + 2.5 * radius * direction, target)
 
 
 def view_device(
@@ -115,6 +136,7 @@ def _show(
     builder = DiagramBuilder()
     plant, scene_graph = add_scene(builder, scene, root=root)
     visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    frame_camera(meshcat, plant)
     if record is not None:
         diagram = builder.Build()
         simulator = Simulator(diagram)
