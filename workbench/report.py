@@ -10,6 +10,7 @@ import base64
 import html
 import json
 import math
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -100,7 +101,7 @@ def _provenance_line(run_dir: Path) -> str:
     )
 
 
-def _section(run_dir: Path) -> str:
+def _section(run_dir: Path, report_dir: Path) -> str:
     summary = load_summary(run_dir)
     title = html.escape(f"{summary['title']} ({summary['analysis']})")
     parts = [
@@ -121,6 +122,13 @@ def _section(run_dir: Path) -> str:
         )
     parts.append(_metrics_table(summary.get("metrics", {})))
     parts.extend(_figure(run_dir, fig) for fig in summary.get("figures", []))
+    for attachment in summary.get("attachments", []):
+        target = (run_dir / attachment["file"]).resolve()
+        href = html.escape(Path(os.path.relpath(target, report_dir.resolve())).as_posix())
+        parts.append(
+            f"<p>Attachment: <a href='{href}'>{html.escape(attachment['file'])}</a> "
+            f"&mdash; {html.escape(attachment.get('caption', ''))}</p>"
+        )
     if summary.get("tables"):
         links = ", ".join(html.escape(t["file"]) for t in summary["tables"])
         parts.append(f"<p class='meta'>Tables (CSV, in the run folder): {links}</p>")
@@ -159,7 +167,7 @@ def write_report(run_dirs: Sequence[Path], path: Path, *, title: str = "Workbenc
         "not evidence), held-out (predicted with parameters fitted elsewhere).</p>",
         _overview(run_dirs),
     ]
-    body.extend(_section(d) for d in run_dirs)
+    body.extend(_section(d, Path(path).parent) for d in run_dirs)
     page = (
         f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>{_STYLE}</style></head>"

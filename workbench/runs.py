@@ -94,6 +94,7 @@ class Run:
     comparisons: list[Comparison] = field(default_factory=list)
     figures: list[dict[str, str]] = field(default_factory=list)
     tables: list[dict[str, str]] = field(default_factory=list)
+    attachments: list[dict[str, str]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     parameters: dict[str, Any] = field(default_factory=dict)
     sweeps: list[dict[str, Any]] = field(default_factory=list)
@@ -132,6 +133,16 @@ class Run:
         target = self._claim(name, ".csv")
         atomic.write_text(target, frame.to_csv(index=False))
         self.tables.append({"file": target.name, "caption": caption})
+        return target
+
+    def attachment_path(self, file_name: str, caption: str) -> Path:
+        """Reserve ``file_name`` (with its suffix, e.g. ``hard_grasp.html``) for a file the
+        caller writes (atomically) and list it in the summary; returns the path."""
+        stem, dot, suffix = file_name.rpartition(".")
+        if not dot:
+            raise ValueError(f"attachment {file_name!r} needs a suffix, e.g. '.html'.")
+        target = self._claim(stem, f".{suffix}")
+        self.attachments.append({"file": target.name, "caption": caption})
         return target
 
     def compare(self, comparison: Comparison | None = None, **fields: Any) -> Comparison:
@@ -213,6 +224,7 @@ class Run:
             "comparisons": [c.to_dict() for c in self.comparisons],
             "figures": self.figures,
             "tables": self.tables,
+            "attachments": self.attachments,
             "notes": self.notes,
             "metrics": self.metrics,
             "sweeps": self.sweeps,

@@ -27,6 +27,7 @@ from workbench.params.flexure import (
     MaxwellParams,
 )
 from workbench.params.objects import ObjectSpec
+from workbench.viewer import frame_camera
 
 __all__ = [
     "DEFAULT_OBJECT",
@@ -143,6 +144,7 @@ def _simulate(config: FrogConfig, duration: float, meshcat: Meshcat | None = Non
     simulator = Simulator(frog.diagram)
     simulator.Initialize()
     if frog.visualizer is not None:
+        frame_camera(meshcat, frog.plant)
         frog.visualizer.StartRecording()
     simulator.AdvanceTo(duration)
     if frog.visualizer is not None:
@@ -261,12 +263,27 @@ def run_grasp(
     duration: float = 7.0,
     config: FrogConfig | None = None,
     table: NoContactTable | None = None,
+    record_html: Path | str | None = None,
 ) -> GraspRun:
     """Grasp ``grasp_object`` (placed centrally unless ``config.object_position``) in ``mode``.
 
-    Soft mode uses ``table`` as f_nc(p), measuring it first on the same config if None.
+    Soft mode uses ``table`` as f_nc(p), measuring it first on the same config if None. With
+    ``record_html`` (``*.html``) the same simulation is recorded in Meshcat and written there as
+    a self-contained page.
     """
-    return _run(_simulate(_grasp_config(mode, grasp_object, config, table), duration))
+    config = _grasp_config(mode, grasp_object, config, table)
+    if record_html is None:
+        return _run(_simulate(config, duration))
+    path = Path(record_html)
+    if path.suffix.lower() != ".html":
+        raise ValueError(f"record_html = {path} must be a file ending in .html.")
+    meshcat = Meshcat(port=0)  # any free port: only the static page is kept
+    try:
+        run = _run(_simulate(config, duration, meshcat))
+        atomic.write_text(path, meshcat.StaticHtml())
+    finally:
+        del meshcat
+    return run
 
 
 def record_grasp_html(
@@ -284,12 +301,11 @@ def record_grasp_html(
     path = Path(path)
     if path.suffix.lower() != ".html":
         raise ValueError(f"path = {path} must be a file ending in .html.")
-    own = meshcat is None
-    meshcat = Meshcat(port=0) if meshcat is None else meshcat  # any free port: static HTML
-    try:
-        _simulate(_grasp_config(mode, grasp_object, config, table), duration, meshcat)
-        atomic.write_text(path, meshcat.StaticHtml())
-    finally:
-        if own:
-            del meshcat
+    if meshcat is None:
+        run_grasp(
+            mode, grasp_object, duration=duration, config=config, table=table, record_html=path
+        )
+        return path
+    _simulate(_grasp_config(mode, grasp_object, config, table), duration, meshcat)
+    atomic.write_text(path, meshcat.StaticHtml())
     return path
