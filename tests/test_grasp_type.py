@@ -88,3 +88,14 @@ def test_bad_inputs(call, needle: str) -> None:
 def test_predict_before_fit() -> None:
     with pytest.raises(RuntimeError, match="before fit"):
         GraspTypeClassifier().predict([1.0])
+
+
+def test_max_stiffness_ignores_the_stalled_motor_after_saturation() -> None:
+    """Regression: a motor chattering at the limit (tiny dp, tension dipping below it) must not
+    count; only the closing before the first saturation does (004 §II-D)."""
+    p, f = _grasp_signal(k_free=20.0, k_contact=600.0, p_contact=0.2)
+    first = int(np.argmax(f >= 10.0))
+    rng = np.random.default_rng(1)
+    p[first:] += rng.uniform(-2e-5, 2e-5, p.size - first)  # +-0.02 mm chatter at the stall
+    f[first:] = 10.0 - rng.uniform(0.0, 1.0, p.size - first)  # dips far below the limit
+    assert max_stiffness(p, f, tension_limit=10.0) == pytest.approx(600.0, rel=1e-6)

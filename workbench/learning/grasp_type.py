@@ -82,14 +82,17 @@ def max_stiffness(
 ) -> float:
     """[N/m] the grasp feature: the maximum filtered stiffness before the tension saturates.
 
-    Samples at or above ``(1 - saturation_margin) * tension_limit`` are excluded: there the
-    current limit, not the fingers, sets the tension (004 §II-D uses the maximum rather than the
-    final stiffness for the same reason).
+    Only samples before the tension first reaches ``(1 - saturation_margin) * tension_limit``
+    count: from there on the current limit, not the fingers, sets the tension, and a stalled
+    motor chattering at the limit gives tiny filtered dp and meaningless df/dp even where the
+    tension dips below it again (004 §II-D uses the maximum rather than the final stiffness for
+    the same reason).
     """
     if not tension_limit > 0:
         raise ValueError(f"tension_limit = {tension_limit!r} N must be > 0.")
     k = instantaneous_stiffness(cable_position, tension, window=window)
-    below = np.asarray(tension, dtype=float)[1:] < (1 - saturation_margin) * tension_limit
+    unsaturated = np.asarray(tension, dtype=float)[1:] < (1 - saturation_margin) * tension_limit
+    below = np.logical_and.accumulate(unsaturated)  # up to the first saturated sample
     valid = below & np.isfinite(k)
     if not valid.any():
         raise ValueError("no sample below the tension limit with a moving motor: no stiffness.")
