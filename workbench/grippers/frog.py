@@ -12,6 +12,7 @@ PD gains; ``build_frog_diagram`` wires the whole gripper:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -19,6 +20,7 @@ import numpy as np
 from pydrake.geometry import (
     AddContactMaterial,
     Box,
+    Convex,
     Cylinder,
     Meshcat,
     MeshcatVisualizer,
@@ -34,8 +36,12 @@ from pydrake.multibody.plant import (
     MultibodyPlantConfig,
 )
 from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    Joint,
     ModelInstanceIndex,
     PdControllerGains,
+    PrismaticJoint,
+    QuaternionFloatingJoint,
     SpatialInertia,
     UnitInertia,
 )
@@ -58,11 +64,13 @@ from pydrake.systems.primitives import (
 )
 
 from workbench.grippers.frog_model import FrogGeometry
+from workbench.grippers.object_meshes import prism_path, prism_unit_inertia
 from workbench.models import make_parser
 from workbench.params.flexure import FROG_DISTAL_FLEXURE, FROG_PROXIMAL_FLEXURE, MaxwellParams
 from workbench.params.frog import FrogParams
 from workbench.params.objects import ObjectSpec
 from workbench.systems.cable_tendon import CableTendon, GuidePoint
+from workbench.systems.crosshead import CrossheadTrajectory
 from workbench.systems.grasp_mode_controller import MODES, GraspModeController
 from workbench.systems.maxwell_joint import MaxwellJoints
 from workbench.systems.spool_motor import SpoolMotor
@@ -70,6 +78,7 @@ from workbench.systems.spool_motor import SpoolMotor
 __all__ = [
     "FLEXURES",
     "GRASP_DIAMETER_RANGE",
+    "MOUNTS",
     "FingerContactForces",
     "FrogConfig",
     "FrogDiagram",
@@ -77,6 +86,8 @@ __all__ = [
     "add_frog",
     "build_frog_diagram",
     "central_object_position",
+    "object_grasp_width",
+    "placement_height",
 ]
 
 FROG_URL = "package://workbench_models/frog/frog.urdf"
@@ -84,6 +95,21 @@ FLEXURES = ("maxwell", "spring")
 #: [m] min and ideal max grasp diameter, 004 §II-A (38 mm, 130 mm; 110 mm practical).
 GRASP_DIAMETER_RANGE = (38e-3, 130e-3)
 OBJECT_STIFFNESS = 1.0e6  # [N/m] ASSUMPTION: a rigid test object (3D-printed/metal fixture)
+#: How the grasp object is held: "weld" (fixed fixture), "pull" (vertical crosshead of a tension
+#: tester, 004 §III-A Fig. 6a), "free" (a free body, locked until the rig releases it).
+MOUNTS = ("weld", "pull", "free")
+#: [N/m] crosshead PD stiffness: ASSUMPTION, a stiff load train (2.5 mm lag at the 250 N limit of
+#: 004 §III-A); implicit under SAP, so it is stable at the 1 ms step whatever the object mass.
+PULL_STIFFNESS = 1.0e5
+SUPPORTED_SHAPES = ("sphere", "cylinder", "box", "prism")
+
+
+def object_grasp_width(obj: ObjectSpec) -> float:
+    """[m] the width FROG's range limits apply to: ``obj.grasp_width``, except for a prism, whose
+    corners meet the fingers first: its circumscribed diameter 2 a / sqrt(3) (004 §III-A)."""
+    if obj.shape == "prism":
+        return 2 * obj.size[0] / math.sqrt(3)
+    return obj.grasp_width
 
 
 # ------------------------------------------------------------------------------------ config
@@ -123,6 +149,16 @@ class FrogConfig:
         object_stiffness: [N/m] point-contact stiffness of the object if its ObjectSpec gives
             none.
         log_period: [s] sampling period of the loggers (200 Hz, the rate of 004 §II-D).
+        object_mount: how the object is held (``MOUNTS``): "weld" (fixture), "pull" (a
+            prismatic joint along W +z, the crosshead of 004 Fig. 6a, driven by a PD
+            JointActuator following :class:`CrossheadTrajectory`; its effort is the load-cell
+            force) or "free" (a quaternion floating joint; the rig locks it during the grasp
+            and unlocks it to let gravity act).
+        pull_speed: [m/s] crosshead speed of the "pull" mount (1 mm/s, 004 §III-A).
+        pull_start: [s] time the crosshead starts moving (before it, it holds the object).
+        pull_stiffness: Kp [N/m] of the crosshead PD actuator (``PULL_STIFFNESS``).
+        pull_damping: Kd [N s/m] of the crosshead; None gives critical damping for the object
+            mass, 2 sqrt(Kp m). At constant speed the damping term is zero.
     """
 
     time_step: float = 1e-3
@@ -150,6 +186,11 @@ class FrogConfig:
     object_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     object_stiffness: float = OBJECT_STIFFNESS
     log_period: float = 5e-3
+    object_mount: str = "weld"
+    pull_speed: float = 1e-3
+    pull_start: float = 6.0
+    pull_stiffness: float = PULL_STIFFNESS
+    pull_damping: float | None = None
 
     def __post_init__(self) -> None:
         def positive(name: str, unit: str, high: float = math.inf) -> None:
@@ -203,17 +244,38 @@ class FrogConfig:
                 "urdf/frog/frog.urdf is generated from it. Regenerate the URDF "
                 "(python -m workbench.grippers.frog_model) for another geometry."
             )
+        positive("pull_speed", "m/s", 0.5)
+        positive("pull_stiffness", "N/m")
+        if not (math.isfinite(self.pull_start) and self.pull_start >= 0):
+            raise ValueError(f"FrogConfig.pull_start = {self.pull_start!r} s must be >= 0.")
+        if self.pull_damping is not None:
+            nonnegative("pull_damping", "N s/m")
+        if self.object_mount not in MOUNTS:
+            raise ValueError(
+                f"FrogConfig.object_mount = {self.object_mount!r} is unknown; expected one of "
+                f"{', '.join(MOUNTS)}."
+            )
         obj = self.grasp_object
+        if obj is None and self.object_mount != "weld":
+            raise ValueError(
+                f"FrogConfig.object_mount = {self.object_mount!r} needs a grasp_object."
+            )
         if obj is not None:
-            if obj.shape not in ("sphere", "cylinder", "box"):
+            if obj.shape not in SUPPORTED_SHAPES:
                 raise ValueError(
-                    f"FrogConfig.grasp_object shape {obj.shape!r} is not supported; use a "
-                    f"sphere, cylinder or box."
+                    f"FrogConfig.grasp_object shape {obj.shape!r} is not supported; use one of "
+                    f"{', '.join(SUPPORTED_SHAPES)}."
+                )
+            if obj.shape == "prism" and self.object_mount == "weld":
+                raise ValueError(
+                    "FrogConfig.grasp_object: a prism is not supported with the 'weld' mount "
+                    "(use object_mount='pull' or 'free')."
                 )
             low, high = GRASP_DIAMETER_RANGE
-            if not low <= obj.grasp_width <= high:
+            width = object_grasp_width(obj)
+            if not low <= width <= high:
                 raise ValueError(
-                    f"FrogConfig.grasp_object {obj.name!r}: grasp width {obj.grasp_width * 1e3:.1f}"
+                    f"FrogConfig.grasp_object {obj.name!r}: grasp width {width * 1e3:.1f}"
                     f" mm is outside FROG's grasp range [{low * 1e3:.0f}, {high * 1e3:.0f}] mm "
                     f"(004 §II-A; 110 mm is the practical maximum)."
                 )
@@ -267,6 +329,11 @@ class FrogDiagram:
         config: the FrogConfig used.
         visualizer: the MeshcatVisualizer if built with a Meshcat, else None.
         simulator: set by whoever simulates the diagram (the rigs), else None.
+        object_joint: the crosshead PrismaticJoint ("pull"), the QuaternionFloatingJoint
+            ("free") or None ("weld", no object).
+        crosshead: the CrossheadTrajectory ("pull"), else None.
+        pull_force_log: VectorLogSink of the crosshead effort [N] along W +z (the load cell,
+            positive pulling the object up; it carries the object weight), else None.
     """
 
     diagram: Diagram
@@ -287,12 +354,34 @@ class FrogDiagram:
     config: FrogConfig
     visualizer: MeshcatVisualizer | None = None
     simulator: Simulator | None = None
+    object_joint: Joint | None = None
+    crosshead: CrossheadTrajectory | None = None
+    pull_force_log: VectorLogSink | None = None
 
     def joint_angle_indices(self) -> np.ndarray:
         """Indices into the plant positions q of the flexures, actuator order."""
         return np.array(
             [self.plant.GetJointByName(n).position_start() for n in self.frog.joint_names]
         )
+
+    def set_object_locked(self, context: Context, locked: bool) -> None:
+        """Lock (fixture holds) or unlock (gravity acts) the "free" object in the root
+        ``context``; SAP honours joint locking between steps."""
+        if self.config.object_mount != "free" or self.object_joint is None:
+            raise ValueError("set_object_locked needs a FrogConfig(object_mount='free') diagram.")
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        if locked:
+            self.object_joint.Lock(plant_context)
+        else:
+            self.object_joint.Unlock(plant_context)
+
+    def object_position_indices(self) -> np.ndarray:
+        """Indices into q of the object's joint: crosshead x [m] ("pull") or (qw, qx, qy, qz,
+        x, y, z) ("free")."""
+        if self.object_joint is None:
+            raise ValueError("the diagram's object is welded or absent: it has no joint.")
+        j = self.object_joint
+        return np.arange(j.position_start(), j.position_start() + j.num_positions())
 
     def port(self, name: str) -> OutputPort:
         """An exported output port of the diagram by name."""
@@ -306,6 +395,55 @@ def central_object_position(geometry: FrogGeometry | None = None) -> tuple[float
     """[m] p_WO on the palm axis at the pad height of a vertical finger, z_f + l3 (004 §II-E)."""
     g = FrogGeometry() if geometry is None else geometry
     return (0.0, 0.0, g.flexure_height + g.l3)
+
+
+@functools.lru_cache(maxsize=256)
+def placement_height(
+    obj: ObjectSpec,
+    *,
+    clearance: float = 2e-3,
+    lateral: tuple[float, float] = (0.0, 0.0),
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> float:
+    """[m] z of the object's centroid lowered along W z into the open gripper (q = 0) "until
+    just before the object contacts any part of the gripper" (004 §III-A): the highest z, coming
+    down from above, at which the signed distance to every gripper geometry drops to
+    ``clearance`` [m] (ASSUMPTION 2 mm). ``lateral`` [m] is (x, y) of the centroid, ``rpy``
+    [rad] its orientation. Resolved to 0.05 mm by bisection."""
+    if not (math.isfinite(clearance) and 0 < clearance <= 0.02):
+        raise ValueError(f"clearance = {clearance!r} m must be in (0, 0.02] m.")
+    g = FrogGeometry()
+    z_top = g.flexure_height + g.finger_length + obj.height + 0.02  # above every finger
+    config = FrogConfig(
+        grasp_object=obj,
+        object_mount="pull",
+        object_position=(lateral[0], lateral[1], z_top),
+        object_rpy=rpy,
+    )
+    frog = build_frog_diagram(config)
+    context = frog.diagram.CreateDefaultContext()
+    plant_context = frog.plant.GetMyMutableContextFromRoot(context)
+    sg_context = frog.scene_graph.GetMyContextFromRoot(context)
+    joint = frog.object_joint
+    assert isinstance(joint, PrismaticJoint)
+
+    def distance(z: float) -> float:
+        joint.set_translation(plant_context, z - z_top)
+        query = frog.scene_graph.get_query_output_port().Eval(sg_context)
+        pairs = query.ComputeSignedDistancePairwiseClosestPoints(max_distance=0.05)
+        return min((p.distance for p in pairs), default=0.05)
+
+    step = 1e-3
+    high = z_top
+    low = high - step
+    while distance(low) > clearance:
+        high, low = low, low - step
+        if low < -0.1:
+            raise RuntimeError(f"placement_height: {obj.name} never approaches the gripper.")
+    while high - low > 5e-5:
+        mid = 0.5 * (high + low)
+        high, low = (mid, low) if distance(mid) > clearance else (high, mid)
+    return high
 
 
 def add_frog(
@@ -357,19 +495,29 @@ def add_frog(
     )
 
 
-def _add_object(plant: MultibodyPlant, config: FrogConfig) -> ModelInstanceIndex:
+def _object_shape(obj: ObjectSpec) -> tuple[object, UnitInertia]:
+    """Drake shape and unit inertia (about the centroid, frame O) of ``obj``."""
+    if obj.shape == "sphere":
+        return Sphere(obj.size[0] / 2), UnitInertia.SolidSphere(obj.size[0] / 2)
+    if obj.shape == "cylinder":
+        r, h = obj.size[0] / 2, obj.size[1]
+        return Cylinder(r, h), UnitInertia.SolidCylinder(r, h, [0, 0, 1])
+    if obj.shape == "prism":
+        a, h = obj.size
+        return (
+            Convex(prism_path(), np.array([a, a, h])),
+            UnitInertia(*prism_unit_inertia(a, h)),
+        )
+    return Box(*obj.size), UnitInertia.SolidBox(*obj.size)
+
+
+def _add_object(
+    plant: MultibodyPlant, config: FrogConfig
+) -> tuple[ModelInstanceIndex, Joint | None]:
     obj = config.grasp_object
     assert obj is not None
     instance = plant.AddModelInstance(f"object_{obj.name}")
-    if obj.shape == "sphere":
-        shape = Sphere(obj.size[0] / 2)
-        unit = UnitInertia.SolidSphere(obj.size[0] / 2)
-    elif obj.shape == "cylinder":
-        shape = Cylinder(obj.size[0] / 2, obj.size[1])
-        unit = UnitInertia.SolidCylinder(obj.size[0] / 2, obj.size[1], [0, 0, 1])
-    else:
-        shape = Box(*obj.size)
-        unit = UnitInertia.SolidBox(*obj.size)
+    shape, unit = _object_shape(obj)
     body = plant.AddRigidBody(obj.name, instance, SpatialInertia(obj.mass, np.zeros(3), unit))
     props = ProximityProperties()
     stiffness = obj.stiffness if obj.stiffness is not None else config.object_stiffness
@@ -389,13 +537,36 @@ def _add_object(plant: MultibodyPlant, config: FrogConfig) -> ModelInstanceIndex
         if config.object_position is None
         else config.object_position
     )
-    # Held by a fixture, like the Instron tests of 004 §III-A.
-    plant.WeldFrames(
-        plant.world_frame(),
-        body.body_frame(),
-        RigidTransform(RollPitchYaw(*config.object_rpy), np.asarray(p_WO, dtype=float)),
+    X_WO = RigidTransform(RollPitchYaw(*config.object_rpy), np.asarray(p_WO, dtype=float))
+    if config.object_mount == "weld":
+        # Held by a fixture, like the Instron tests of 004 §III-A.
+        plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WO)
+        return instance, None
+    if config.object_mount == "free":
+        joint = plant.AddJoint(
+            QuaternionFloatingJoint(f"{obj.name}_free", plant.world_frame(), body.body_frame())
+        )
+        joint.SetDefaultPose(X_WO)
+        return instance, joint
+    # "pull": a crosshead along W +z through p_WO (004 Fig. 6a); q = 0 at X_WO. The joint frame
+    # J on the object has the world's orientation, so the axis z_J is W +z for any object_rpy.
+    frame_W = plant.AddFrame(
+        FixedOffsetFrame("crosshead_fixture", plant.world_frame(), RigidTransform(p_WO))
     )
-    return instance
+    frame_O = plant.AddFrame(
+        FixedOffsetFrame(
+            "crosshead_clamp", body.body_frame(), RigidTransform(X_WO.rotation().inverse())
+        )
+    )
+    joint = plant.AddJoint(PrismaticJoint("crosshead", frame_W, frame_O, [0.0, 0.0, 1.0]))
+    actuator = plant.AddJointActuator("crosshead", joint)
+    kd = (
+        2 * math.sqrt(config.pull_stiffness * obj.mass)
+        if config.pull_damping is None
+        else config.pull_damping
+    )
+    actuator.set_controller_gains(PdControllerGains(p=config.pull_stiffness, d=kd))
+    return instance, joint
 
 
 class FingerContactForces(LeafSystem):
@@ -477,7 +648,9 @@ def build_frog_diagram(
     )
     if frog.joint_names != expected:
         raise RuntimeError(f"unexpected FROG actuator order {frog.joint_names}")
-    object_instance = _add_object(plant, config) if config.grasp_object is not None else None
+    object_instance, object_joint = (
+        _add_object(plant, config) if config.grasp_object is not None else (None, None)
+    )
     plant.Finalize()
 
     # Flexures: desired state (q_d, v_d = 0) of the PD actuators.
@@ -564,6 +737,19 @@ def build_frog_diagram(
     builder.Connect(
         controller.get_tension_limit_output_port(), motor.get_tension_limit_input_port()
     )
+    crosshead = None
+    pull_force_log = None
+    if config.object_mount == "pull":
+        assert object_instance is not None
+        crosshead = builder.AddSystem(CrossheadTrajectory(config.pull_speed, config.pull_start))
+        crosshead.set_name("crosshead")
+        builder.Connect(
+            crosshead.get_desired_state_output_port(),
+            plant.get_desired_state_input_port(object_instance),
+        )
+        load_cell = plant.get_net_actuation_output_port(object_instance)
+        builder.ExportOutput(load_cell, "pull_force")
+        pull_force_log = LogVectorOutput(load_cell, builder, config.log_period)
     contact = builder.AddSystem(FingerContactForces(plant, frog.model_instance, g.finger_count))
     contact.set_name("finger_contact_forces")
     builder.Connect(plant.get_contact_results_output_port(), contact.get_input_port())
@@ -609,4 +795,7 @@ def build_frog_diagram(
         limit_log=limit_log,
         config=config,
         visualizer=visualizer,
+        object_joint=object_joint,
+        crosshead=crosshead,
+        pull_force_log=pull_force_log,
     )
