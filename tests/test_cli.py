@@ -189,3 +189,17 @@ def test_run_outputs_reject_bad_names_and_overwrites(tmp_path: Path) -> None:
     assert pd.read_csv(result.path / "values.csv")["x"].tolist() == [1.0]
     with pytest.raises(FileNotFoundError, match="is not a run folder"):
         write_report([tmp_path], tmp_path / "report.html")
+
+
+def test_changed_code_does_not_reuse_stale_sweep_trials(tmp_path: Path, monkeypatch) -> None:
+    from workbench import provenance
+
+    argv = ["run", FROG, "--quick", "--out", str(tmp_path), "--no-progress"]
+    assert main(argv) == 0
+    monkeypatch.setattr(provenance, "code_fingerprint", lambda: "0123456789abcdef")
+    assert main(argv) == 0
+    first, second = sorted((tmp_path / FROG).iterdir())
+    sweep = json.loads((second / "summary.json").read_text())["sweeps"][0]
+    assert sweep["resumed"] == 0 and sweep["computed"] == sweep["trials"]
+    stores = sorted((tmp_path / "sweeps" / FROG).glob("*.sqlite"))
+    assert len(stores) == 2

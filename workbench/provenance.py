@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import importlib.metadata
 import json
 import os
@@ -13,7 +14,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from workbench.paths import repo_root
+from workbench.paths import model_dir, repo_root
 
 #: Distributions whose versions every provenance record lists (when installed).
 TRACKED_PACKAGES = (
@@ -55,6 +56,22 @@ def git_state() -> dict[str, Any]:
     except (OSError, subprocess.SubprocessError):
         dirty = None
     return {"commit": commit, "dirty": dirty}
+
+
+def code_fingerprint() -> str:
+    """sha256 (16 hex digits) of the workbench's Python sources and model files.
+
+    Sweep stores are keyed by it, so a changed model or rig never reuses stale trials.
+    """
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    files = sorted(package.rglob("*.py")) + sorted(p for p in model_dir().rglob("*") if p.is_file())
+    for path in files:
+        if "__pycache__" in path.parts:
+            continue
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def package_versions() -> dict[str, str]:

@@ -168,7 +168,12 @@ class Run:
     def sweep(
         self, name: str, trial_fn: Callable[[dict, int], Mapping], specs: Sequence[TrialSpec]
     ) -> SweepOutcome:
-        """Run a resumable sweep; its store is keyed by content under the sweep root."""
+        """Run a resumable sweep; its store is keyed by content under the sweep root.
+
+        The key covers the analysis, sweep name, trial function, run seed, trial specs and the
+        code fingerprint (sources and models), so re-running the same command resumes, and a
+        change of code starts a fresh store.
+        """
         from workbench.store import TrialStore
         from workbench.sweep import run_sweep
 
@@ -178,6 +183,7 @@ class Run:
                     "analysis": self.analysis.name,
                     "sweep": name,
                     "trial": f"{trial_fn.__module__}.{trial_fn.__qualname__}",
+                    "code": provenance.code_fingerprint(),
                     "seed": self.seed,
                     "specs": [[s.key, dict(s.params)] for s in specs],
                 },
