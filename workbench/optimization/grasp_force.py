@@ -463,7 +463,7 @@ class _ChunkResult:
 
 
 #: Seeds per unit of work of the multistart (progress granularity; one pool task each).
-_CHUNK_SEEDS = 250
+_CHUNK_SEEDS = 1000
 
 #: Programs built in this process, keyed by (params, solver name): built once, re-solved often.
 _PROGRAMS: dict[tuple[FrogParams, str], tuple[GraspForceProgram, GraspForceProgram]] = {}
