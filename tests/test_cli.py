@@ -198,7 +198,7 @@ def test_changed_code_does_not_reuse_stale_sweep_trials(tmp_path: Path, monkeypa
     assert main(argv) == 0
     monkeypatch.setattr(provenance, "code_fingerprint", lambda: "0123456789abcdef")
     assert main(argv) == 0
-    first, second = sorted((tmp_path / FROG).iterdir())
+    _first, second = sorted((tmp_path / FROG).iterdir())
     sweep = json.loads((second / "summary.json").read_text())["sweeps"][0]
     assert sweep["resumed"] == 0 and sweep["computed"] == sweep["trials"]
     stores = sorted((tmp_path / "sweeps" / FROG).glob("*.sqlite"))
