@@ -1,0 +1,644 @@
+"""SoftDelta and its rigid counterpart as SAP MultibodyPlants (001 §III-B, §IV-A.2).
+
+Model (``urdf/softdelta/softdelta.urdf``, generated here from SoftDeltaGeometry): the base is
+welded at X_WB = (0, 0, base_height); three upper arms on revolute joints ``leg{i}_joint`` whose
+angle is the q_i of :mod:`workbench.grippers.softdelta_kinematics` (0 rad = arm pi/4 below the
+base plane, positive lifts); the platform rides an x-y-z prismatic chain (``platform_x/y/z``,
+positions = p_BoPo_B [m]) that keeps it translating, which is what the parallelogram forearms do
+(001 §III-B). Each parallelogram is then equivalent to one distance constraint, elbow point to
+platform joint point, length L_b: ``add_softdelta`` adds three ``AddDistanceConstraint`` (SAP).
+
+Actuation: "soft" = three QbMoveVSA (001 §III-B eq. 1) whose explicit spring torque enters the
+plant's actuation input; "rigid" = Maxon DCX22S + GPX22HP 231:1 (001 §IV-A.2) as JointActuators
+with stiff PD gains (implicit under SAP), effort-limited at the gearhead output. The board's PID
+(001 §IV-A.2) is modelled as PD: the integral term is omitted (ASSUMPTION), so under a static
+load tau the joint sits tau / Kp from its set point (a few mrad with the defaults).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import (
+    Joint,
+    ModelInstanceIndex,
+    PdControllerGains,
+    SpatialInertia,
+)
+from pydrake.systems.framework import (
+    Context,
+    Diagram,
+    DiagramBuilder,
+    LeafSystem,
+    OutputPort,
+)
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    MatrixGain,
+    VectorLogSink,
+)
+
+from workbench.grippers import softdelta_kinematics as kin
+from workbench.models import make_parser
+from workbench.params.qbmove import QbMoveParams
+from workbench.params.softdelta import SoftDeltaGeometry
+from workbench.systems.qbmove_vsa import QbMoveVSA
+
+__all__ = [
+    "ROBOTS",
+    "SOFTDELTA_URL",
+    "PlatformForce",
+    "SoftDeltaConfig",
+    "SoftDeltaDiagram",
+    "SoftDeltaHandles",
+    "add_softdelta",
+    "build_softdelta_diagram",
+    "initial_state",
+    "softdelta_urdf",
+    "write_softdelta_urdf",
+]
+
+SOFTDELTA_URL = "package://workbench_models/softdelta/softdelta.urdf"
+ROBOTS = ("soft", "rigid")
+GRAVITY = 9.81  # [m/s^2] Drake's default |g|
+
+# --- mass properties (ASSUMPTION: 001 gives no link masses; documented in urdf/softdelta/README)
+#: [kg] upper arm: a 0.25 m carbon/aluminium tube with its clamp (ASSUMPTION).
+ARM_MASS = 0.15
+#: [kg] half of one parallelogram forearm pair (2 rods + 2 cross pins, ~0.1 kg) lumped at the
+#: elbow; the other half is in PLATFORM_MASS (ASSUMPTION, standard delta-robot lumping).
+ELBOW_MASS = 0.05
+#: [kg] platform disc (0.1 kg, ASSUMPTION) + the three other forearm halves (3 x 0.05 kg).
+PLATFORM_MASS = 0.25
+#: [kg] and [kg m^2] each intermediate body of the prismatic chain: massless in the real robot,
+#: small so it does not change the dynamics (< 0.1 % of the platform mass) yet keeps M regular.
+CHAIN_MASS = 1e-4
+CHAIN_INERTIA = 1e-8
+#: [N m s/rad] viscous damping of each actuated joint: bearing + output-shaft friction,
+#: ASSUMPTION (001 eq. 1 has none; without it the soft robot would ring forever).
+ARM_DAMPING = 0.3
+#: [N s/m] viscous damping of each prismatic coordinate: friction of the 12 passive revolutes of
+#: the parallelograms, ASSUMPTION (small: a 1 kg platform has a 1 s time constant).
+CHAIN_DAMPING = 1.0
+#: [rad] arm joint limits (hard stops, ASSUMPTION: well outside the workspace used in 001 §IV).
+ARM_LIMITS = (-1.5, 1.5)
+#: [m] prismatic limits of p_BoPo_B: x, y in +-0.35 (inside the 1 m frame), z from just above the
+#: frame bottom to 0.2 m below the base (ASSUMPTION: stops only reached without constraints).
+XY_LIMIT = 0.35
+Z_LIMITS = (-0.94, -0.2)
+
+
+def _f(x: float) -> str:
+    """A number for the URDF: 12 significant digits (angles exact to 1e-12 rad), -0 as 0."""
+    s = f"{x:.12g}"
+    return "0" if s in ("-0", "0") else s
+
+
+def _inertial(m: float, com: tuple[float, float, float], i: tuple[float, float, float]) -> str:
+    return (
+        f'    <inertial>\n      <origin xyz="{_f(com[0])} {_f(com[1])} {_f(com[2])}"/>\n'
+        f'      <mass value="{_f(m)}"/>\n'
+        f'      <inertia ixx="{_f(i[0])}" iyy="{_f(i[1])}" izz="{_f(i[2])}" '
+        'ixy="0" ixz="0" iyz="0"/>\n    </inertial>\n'
+    )
+
+
+def arm_inertia(g: SoftDeltaGeometry) -> tuple[float, float, tuple[float, float, float]]:
+    """(mass [kg], com x [m], central inertia (ixx, iyy, izz) [kg m^2]) of an arm link.
+
+    Arm frame: origin on the joint axis, x along the arm to the elbow. Thin rod ARM_MASS plus a
+    point ELBOW_MASS at x = L_a.
+    """
+    la = g.upper_arm_length
+    m = ARM_MASS + ELBOW_MASS
+    xc = (ARM_MASS * la / 2 + ELBOW_MASS * la) / m
+    i_perp = ARM_MASS * la**2 / 12 + ARM_MASS * (la / 2 - xc) ** 2 + ELBOW_MASS * (la - xc) ** 2
+    return m, xc, (1e-6, i_perp, i_perp)
+
+
+def softdelta_urdf(geometry: SoftDeltaGeometry | None = None) -> str:
+    """The SoftDelta URDF (no constraints, no payload: :func:`add_softdelta` adds both).
+
+    Leg i joint frame: at s_i = R u_i, rpy = (0, joint_zero_angle, phi_i), so its x points along
+    the arm at q = 0 (pi/4 below the base plane); axis -y (= -v_i), so q > 0 lifts the arm and
+    theta_i = joint_zero_angle - q_i as in :mod:`workbench.grippers.softdelta_kinematics`.
+    """
+    g = SoftDeltaGeometry() if geometry is None else geometry
+    m_arm, xc, i_arm = arm_inertia(g)
+    la, r = g.upper_arm_length, g.platform_radius
+    out = [
+        '<?xml version="1.0"?>\n',
+        "<!-- GENERATED by `python -m workbench.grippers.softdelta` from SoftDeltaGeometry; do\n"
+        "     not edit by hand. Sources and assumptions: urdf/softdelta/README.md. SI units.\n"
+        "     The forearm parallelograms are distance constraints added in code. -->\n",
+        '<robot name="softdelta">\n',
+        '  <material name="alu"><color rgba="0.7 0.7 0.75 1"/></material>\n',
+        '  <material name="qb"><color rgba="0.15 0.15 0.15 1"/></material>\n',
+        '  <material name="plat"><color rgba="0.9 0.5 0.2 1"/></material>\n',
+        '  <link name="base">\n'
+        + _inertial(1.0, (0, 0, 0), (0.01, 0.01, 0.02))
+        + '    <visual name="base_visual">\n'
+        f'      <geometry><cylinder radius="{_f(g.base_radius + 0.03)}" length="0.01"/>'
+        "</geometry>\n"
+        '      <material name="qb"/>\n    </visual>\n  </link>\n',
+    ]
+    for i, phi in enumerate(g.leg_azimuths, start=1):
+        s = (g.base_radius * math.cos(phi), g.base_radius * math.sin(phi), 0.0)
+        out.append(
+            f'  <link name="leg{i}_arm">\n'
+            + _inertial(m_arm, (xc, 0, 0), i_arm)
+            + f'    <visual name="leg{i}_arm_visual">\n'
+            f'      <origin xyz="{_f(la / 2)} 0 0" rpy="0 {_f(math.pi / 2)} 0"/>\n'
+            f'      <geometry><cylinder radius="0.01" length="{_f(la)}"/></geometry>\n'
+            '      <material name="alu"/>\n    </visual>\n'
+            f'    <visual name="leg{i}_elbow_visual">\n      <origin xyz="{_f(la)} 0 0"/>\n'
+            '      <geometry><sphere radius="0.015"/></geometry>\n'
+            '      <material name="qb"/>\n    </visual>\n  </link>\n'
+            f'  <joint name="leg{i}_joint" type="revolute">\n'
+            f'    <parent link="base"/>\n    <child link="leg{i}_arm"/>\n'
+            f'    <origin xyz="{_f(s[0])} {_f(s[1])} 0" rpy="0 {_f(g.joint_zero_angle)} '
+            f'{_f(phi)}"/>\n'
+            '    <axis xyz="0 -1 0"/>\n'
+            f'    <limit lower="{_f(ARM_LIMITS[0])}" upper="{_f(ARM_LIMITS[1])}" effort="100" '
+            'velocity="100"/>\n'
+            f'    <dynamics damping="{_f(ARM_DAMPING)}"/>\n  </joint>\n'
+            f'  <transmission name="leg{i}_transmission">\n'
+            "    <type>transmission_interface/SimpleTransmission</type>\n"
+            f'    <joint name="leg{i}_joint">\n'
+            "      <hardwareInterface>EffortJointInterface</hardwareInterface>\n    </joint>\n"
+            f'    <actuator name="leg{i}_actuator"/>\n  </transmission>\n'
+        )
+    chain = [("platform_x", "1 0 0"), ("platform_y", "0 1 0")]
+    parent = "base"
+    for name, axis in chain:
+        out.append(
+            f'  <link name="{name}_slider">\n'
+            + _inertial(CHAIN_MASS, (0, 0, 0), (CHAIN_INERTIA,) * 3)
+            + "  </link>\n"
+            f'  <joint name="{name}" type="prismatic">\n    <parent link="{parent}"/>\n'
+            f'    <child link="{name}_slider"/>\n    <axis xyz="{axis}"/>\n'
+            f'    <limit lower="{_f(-XY_LIMIT)}" upper="{_f(XY_LIMIT)}" effort="0" '
+            'velocity="100"/>\n'
+            f'    <dynamics damping="{_f(CHAIN_DAMPING)}"/>\n  </joint>\n'
+        )
+        parent = f"{name}_slider"
+    i_plat = PLATFORM_MASS * r**2 / 4  # thin disc of radius r, ASSUMPTION
+    out.append(
+        '  <link name="platform">\n'
+        + _inertial(PLATFORM_MASS, (0, 0, 0), (i_plat, i_plat, 2 * i_plat))
+        + '    <visual name="platform_visual">\n'
+        f'      <geometry><cylinder radius="{_f(r)}" length="0.01"/></geometry>\n'
+        '      <material name="plat"/>\n    </visual>\n  </link>\n'
+        '  <joint name="platform_z" type="prismatic">\n'
+        f'    <parent link="{parent}"/>\n    <child link="platform"/>\n'
+        '    <axis xyz="0 0 1"/>\n'
+        f'    <limit lower="{_f(Z_LIMITS[0])}" upper="{_f(Z_LIMITS[1])}" effort="0" '
+        'velocity="100"/>\n'
+        f'    <dynamics damping="{_f(CHAIN_DAMPING)}"/>\n  </joint>\n'
+    )
+    out.append("</robot>\n")
+    return "".join(out)
+
+
+def write_softdelta_urdf(path: Path | None = None) -> Path:
+    """Write :func:`softdelta_urdf` (default geometry) to ``urdf/softdelta/softdelta.urdf``."""
+    from workbench import atomic
+    from workbench.paths import model_dir
+
+    target = model_dir() / "softdelta" / "softdelta.urdf" if path is None else Path(path)
+    return atomic.write_text(target, softdelta_urdf())
+
+
+# ------------------------------------------------------------------------------------ config
+
+
+def _positive(name: str, value: float, unit: str, allow_zero: bool = False) -> None:
+    ok = isinstance(value, (int, float)) and math.isfinite(value)
+    ok = ok and (value >= 0.0 if allow_zero else value > 0.0)
+    if not ok:
+        bound = "[0, inf)" if allow_zero else "(0, inf)"
+        raise ValueError(f"SoftDeltaConfig.{name} = {value!r} {unit} must be finite in {bound}.")
+
+
+@dataclass(frozen=True)
+class SoftDeltaConfig:
+    """Everything ``build_softdelta_diagram`` needs (SI units; validated on construction).
+
+    Attributes:
+        robot: "soft" (three qbmove Advanced VSAs, 001 §III-B) or "rigid" (Maxon DCX22S +
+            GPX22HP 231:1 under PID, 001 §IV-A.2).
+        time_step: [s] discrete SAP plant step (also the VSA motor update period).
+        preset: [rad] qbmove preset p >= 0 (theta1 - theta2 = 2 p); 0 is "soft" (001 §IV-A).
+        gripper_mass: [kg] Pisa/IIT SoftGripper, 590 g (001 §III-A).
+        sensor_mass: [kg] ATI mini 45 F/T sensor, 91.7 g (001 §IV-A.2).
+        payload_offset: [m] payload centre of mass below the platform origin. ASSUMPTION: half
+            the tool length (it does not affect the statics: the platform only translates).
+        geometry: the SoftDeltaGeometry (kinematics of both robots, 001 §IV-A.2 "equal size").
+        qbmove: QbMoveParams of the three VSAs.
+        kp: [N m/rad] rigid joint proportional gain. ASSUMPTION "stiff PID": 300 N m/rad, ~3x
+            the qbmove's maximum tangent stiffness (99 N m/rad), 3 mrad error per N m.
+        kd: [N m s/rad] rigid joint derivative gain. ASSUMPTION: ~critical for the ~0.06 kg m^2
+            reflected platform inertia (2 sqrt(300 * 0.06) = 8.5).
+        motor_rated_torque: [N m] DCX22S continuous torque at the 231:1 output. ASSUMPTION:
+            ~10 mN m motor (15 W class, same power as the qbmove, 001 §IV-A.2) x 231 x 0.7
+            (4-stage gearhead efficiency) = 1.6 N m. Recorded only.
+        motor_peak_torque: [N m] effort limit of the rigid joints. ASSUMPTION: the GPX22HP's
+            ~3 N m intermittent output torque.
+        motor_speed_limit: [rad/s] DCX22S no-load ~10,000 rpm / 231 = 4.5 rad/s. ASSUMPTION;
+            recorded (a PD set point is not speed-limited here).
+    """
+
+    robot: str = "soft"
+    time_step: float = 1e-3
+    preset: float = 0.0
+    gripper_mass: float = 0.590
+    sensor_mass: float = 0.0917
+    payload_offset: float = 0.1
+    geometry: SoftDeltaGeometry = field(default_factory=SoftDeltaGeometry)
+    qbmove: QbMoveParams = field(default_factory=QbMoveParams)
+    kp: float = 300.0
+    kd: float = 8.0
+    motor_rated_torque: float = 1.6
+    motor_peak_torque: float = 3.0
+    motor_speed_limit: float = 4.5
+
+    def __post_init__(self) -> None:
+        if self.robot not in ROBOTS:
+            raise ValueError(f"SoftDeltaConfig.robot = {self.robot!r}; expected one of {ROBOTS}.")
+        _positive("time_step", self.time_step, "s")
+        if self.time_step > 1e-2:
+            raise ValueError(
+                f"SoftDeltaConfig.time_step = {self.time_step!r} s must be <= 1e-2 s (1e-3 s "
+                "is the tested step of the explicit VSA spring)."
+            )
+        for name in ("gripper_mass", "sensor_mass", "payload_offset", "kd"):
+            _positive(name, getattr(self, name), "SI", allow_zero=True)
+        for name in ("kp", "motor_rated_torque", "motor_peak_torque", "motor_speed_limit"):
+            _positive(name, getattr(self, name), "SI")
+        pmax = self.qbmove.max_preset
+        if not (isinstance(self.preset, (int, float)) and 0.0 <= self.preset <= pmax):
+            raise ValueError(
+                f"SoftDeltaConfig.preset = {self.preset!r} rad must be in [0, {pmax:.4g}] rad "
+                "(0 = soft, 001 §IV-A; the qbmove saturates its preset at 83.5 N m/rad)."
+            )
+
+    @property
+    def payload_mass(self) -> float:
+        """[kg] gripper + F/T sensor carried by the platform (001 §III-A, §IV-A.2)."""
+        return self.gripper_mass + self.sensor_mass
+
+
+# ----------------------------------------------------------------------------------- handles
+
+
+@dataclass(frozen=True)
+class SoftDeltaHandles:
+    """What ``add_softdelta`` adds to a plant.
+
+    Attributes:
+        model_instance: the SoftDelta model instance.
+        arm_joints: the three actuated revolute joints (q_i of 001 §III-B), leg order.
+        platform_joints: the prismatic x, y, z joints (positions p_BoPo_B [m]).
+        platform_frame: body frame P of the platform (origin = platform centre, parallel to B).
+        base_frame: body frame B of the base (origin at the base centre, welded at base_height).
+        elbow_frames: frames at the elbow points e_i, fixed on the arms.
+        constraint_ids: the three distance constraints (forearms).
+        payload_body: the welded payload (gripper + F/T sensor) body.
+    """
+
+    model_instance: ModelInstanceIndex
+    arm_joints: tuple[Joint, ...]
+    platform_joints: tuple[Joint, ...]
+    platform_frame: object
+    base_frame: object
+    elbow_frames: tuple[object, ...]
+    constraint_ids: tuple[object, ...]
+    payload_body: object
+
+
+def add_softdelta(plant: MultibodyPlant, config: SoftDeltaConfig) -> SoftDeltaHandles:
+    """Add the SoftDelta (base welded at X_WB = (0, 0, base_height)) to an unfinalized SAP plant.
+
+    Loads the model (the package URL for the default geometry, else the generated text), welds a
+    point-mass payload to the platform and adds the three forearm distance constraints: elbow
+    point (L_a, 0, 0) of arm i to platform point r u_i, distance L_b (rigid, SAP).
+    """
+    if plant.is_finalized():
+        raise ValueError("add_softdelta needs an unfinalized plant.")
+    g = config.geometry
+    parser = make_parser(plant)
+    if g == SoftDeltaGeometry():
+        (instance,) = parser.AddModels(url=SOFTDELTA_URL)
+    else:
+        (instance,) = parser.AddModelsFromString(softdelta_urdf(g), "urdf")
+    base = plant.GetBodyByName("base", instance)
+    X_WB = RigidTransform([0.0, 0.0, g.base_height])
+    plant.WeldFrames(plant.world_frame(), base.body_frame(), X_WB)
+    platform = plant.GetBodyByName("platform", instance)
+    payload = plant.AddRigidBody(
+        "payload",
+        instance,
+        SpatialInertia.SolidSphereWithMass(max(config.payload_mass, 1e-9), 0.04),
+    )
+    plant.WeldFrames(
+        platform.body_frame(), payload.body_frame(), RigidTransform([0, 0, -config.payload_offset])
+    )
+    arms = tuple(plant.GetJointByName(f"leg{i}_joint", instance) for i in (1, 2, 3))
+    chain = tuple(plant.GetJointByName(f"platform_{a}", instance) for a in "xyz")
+    elbows = []
+    ids = []
+    for i, (joint, phi) in enumerate(zip(arms, g.leg_azimuths, strict=True), start=1):
+        arm = joint.child_body()
+        elbows.append(
+            plant.AddFrame(
+                _fixed_frame(f"leg{i}_elbow", arm.body_frame(), [g.upper_arm_length, 0, 0])
+            )
+        )
+        p_PQ = [g.platform_radius * math.cos(phi), g.platform_radius * math.sin(phi), 0.0]
+        ids.append(
+            plant.AddDistanceConstraint(
+                arm, [g.upper_arm_length, 0.0, 0.0], platform, p_PQ, g.forearm_length
+            )
+        )
+    return SoftDeltaHandles(
+        model_instance=instance,
+        arm_joints=arms,
+        platform_joints=chain,
+        platform_frame=platform.body_frame(),
+        base_frame=base.body_frame(),
+        elbow_frames=tuple(elbows),
+        constraint_ids=tuple(ids),
+        payload_body=payload,
+    )
+
+
+def _fixed_frame(name: str, parent: object, p: list[float]) -> object:
+    from pydrake.multibody.tree import FixedOffsetFrame
+
+    return FixedOffsetFrame(name, parent, RigidTransform(p))
+
+
+# ----------------------------------------------------------------------------------- systems
+
+
+class PlatformForce(LeafSystem):
+    """External force on the platform origin, for static-displacement tests.
+
+    .. pydrake_system::
+        name: PlatformForce
+        input_ports:
+        - force
+        output_ports:
+        - spatial_forces
+
+    ``force`` (3) [N] f_Po_W applied at the platform origin Po, expressed in W (no torque: the
+    prismatic chain would absorb it). ``spatial_forces``: list of ExternallyAppliedSpatialForce
+    for the plant's applied_spatial_force input.
+    """
+
+    def __init__(self, body_index: object) -> None:
+        super().__init__()
+        self._body = body_index
+        self._force_port = self.DeclareVectorInputPort("force", 3)
+        self.DeclareAbstractOutputPort(
+            "spatial_forces",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc,
+        )
+
+    def _calc(self, context: Context, output: AbstractValue) -> None:
+        f = np.asarray(self._force_port.Eval(context), dtype=float)
+        item = ExternallyAppliedSpatialForce()
+        item.body_index = self._body
+        item.p_BoBq_B = np.zeros(3)
+        item.F_Bq_W = SpatialForce(np.zeros(3), f)
+        output.set_value([item])
+
+
+# ----------------------------------------------------------------------------------- diagram
+
+
+@dataclass
+class SoftDeltaDiagram:
+    """The built SoftDelta diagram and named handles.
+
+    Exported inputs: "equilibrium_preset" (soft, 6: (q_eq_i, p_i) [rad] per leg) or
+    "desired_state" (rigid, 6: q_d [rad], v_d [rad/s]); "platform_force" (3) [N] in W.
+    Exported outputs: "joint_state" (6: q [rad], v [rad/s] of the arms), "platform_position"
+    (3) p_BoPo_B [m], "joint_stiffness" (3) [N m/rad] (VSA sigma, or Kp for rigid),
+    "joint_torque" (3) [N m] actuator torque on the arms, "plant_state".
+
+    Attributes:
+        diagram, plant, scene_graph: the Diagram, the SAP plant, its SceneGraph.
+        delta: SoftDeltaHandles.
+        config: the SoftDeltaConfig.
+        vsa: the QbMoveVSA ("soft") or None.
+        joint_log, platform_log, torque_log, stiffness_log: VectorLogSinks of the exported
+            outputs of the same names.
+        visualizer: MeshcatVisualizer or None.
+    """
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    delta: SoftDeltaHandles
+    config: SoftDeltaConfig
+    vsa: QbMoveVSA | None
+    joint_log: VectorLogSink
+    platform_log: VectorLogSink
+    torque_log: VectorLogSink
+    stiffness_log: VectorLogSink
+    visualizer: MeshcatVisualizer | None = None
+
+    def port(self, name: str) -> OutputPort:
+        """An exported output port by name."""
+        return self.diagram.GetOutputPort(name)
+
+    def command(self, q_eq: np.ndarray | float, preset: float | None = None) -> np.ndarray:
+        """The 6-vector for "equilibrium_preset" (soft) or "desired_state" (rigid, v_d = 0)."""
+        q = np.broadcast_to(np.asarray(q_eq, dtype=float), (3,))
+        if self.config.robot == "rigid":
+            return np.concatenate([q, np.zeros(3)])
+        p = self.config.preset if preset is None else preset
+        return np.column_stack([q, np.full(3, p)]).ravel()
+
+    def set_initial_state(self, context: Context, q: np.ndarray | float) -> None:
+        """Set arms to ``q`` [rad], the platform to forward(q) (constraints satisfied), zero
+        velocities and, for "soft", the motors at q +- preset (unloaded at the joints)."""
+        q_arm, p = initial_state(self.config, q)
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        for joint, qi in zip(self.delta.arm_joints, q_arm, strict=True):
+            joint.set_angle(plant_context, float(qi))
+        for joint, pi in zip(self.delta.platform_joints, p, strict=True):
+            joint.set_translation(plant_context, float(pi))
+        self.plant.SetVelocities(plant_context, np.zeros(self.plant.num_velocities()))
+        if self.vsa is not None:
+            pre = self.config.preset
+            theta = np.column_stack([q_arm + pre, q_arm - pre]).ravel()
+            self.vsa.set_motor_angles(self.vsa.GetMyMutableContextFromRoot(context), theta)
+
+    def constraint_violation(self, context: Context) -> float:
+        """[m] max_i | |e_i - (p + r u_i)| - L_b | at ``context`` (root)."""
+        plant_context = self.plant.GetMyContextFromRoot(context)
+        g = self.config.geometry
+        worst = 0.0
+        for elbow, phi in zip(self.delta.elbow_frames, g.leg_azimuths, strict=True):
+            p_WE = elbow.CalcPoseInWorld(plant_context).translation()
+            X_WP = self.delta.platform_frame.CalcPoseInWorld(plant_context)
+            p_WQ = X_WP.multiply(
+                [g.platform_radius * math.cos(phi), g.platform_radius * math.sin(phi), 0.0]
+            )
+            worst = max(worst, abs(float(np.linalg.norm(p_WE - p_WQ)) - g.forearm_length))
+        return worst
+
+    def hold_torque(self, q: np.ndarray | float) -> np.ndarray:
+        """[N m] joint torques holding the robot still at arm angles ``q`` against gravity:
+        -(g_arm + J^T g_platform) with g from the plant at the consistent configuration and
+        J = dp/dq of :func:`softdelta_kinematics.jacobian` (001 §III-B eq. 4)."""
+        q_arm, p = initial_state(self.config, q)
+        ctx = self.plant.CreateDefaultContext()
+        for joint, qi in zip(self.delta.arm_joints, q_arm, strict=True):
+            joint.set_angle(ctx, float(qi))
+        for joint, pi in zip(self.delta.platform_joints, p, strict=True):
+            joint.set_translation(ctx, float(pi))
+        tau_g = self.plant.CalcGravityGeneralizedForces(ctx)
+        g_arm = np.array([tau_g[j.velocity_start()] for j in self.delta.arm_joints])
+        g_plat = np.array([tau_g[j.velocity_start()] for j in self.delta.platform_joints])
+        jac = kin.jacobian(q_arm, self.config.geometry)
+        return -(g_arm + jac.T @ g_plat)
+
+
+def initial_state(config: SoftDeltaConfig, q: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """(arm angles q [rad] (3,), platform position p_BoPo_B = forward(q) [m] (3,)).
+
+    Raises:
+        UnreachablePose, SingularPose: as :func:`softdelta_kinematics.forward`.
+        ValueError: q outside the joint stops, or forward(q) outside the prismatic stops.
+    """
+    q_arm = np.array(np.broadcast_to(np.asarray(q, dtype=float), (3,)))
+    if not np.all((q_arm > ARM_LIMITS[0]) & (q_arm < ARM_LIMITS[1])):
+        raise ValueError(f"q = {q_arm.tolist()} rad must lie inside the stops {ARM_LIMITS} rad.")
+    p = kin.forward(q_arm, config.geometry)
+    low = np.array([-XY_LIMIT, -XY_LIMIT, Z_LIMITS[0]])
+    high = np.array([XY_LIMIT, XY_LIMIT, Z_LIMITS[1]])
+    if not np.all((p > low) & (p < high)):
+        raise ValueError(
+            f"q = {q_arm.tolist()} rad puts the platform at p_BoPo_B = {p.round(4).tolist()} m, "
+            f"outside the prismatic stops [{low.tolist()}, {high.tolist()}] m of the model; "
+            "choose joint angles nearer the workspace centre (e.g. the grasp pose -0.2443 rad)."
+        )
+    return q_arm, p
+
+
+def _selector(plant: MultibodyPlant, joints: tuple[Joint, ...], with_v: bool) -> np.ndarray:
+    nq, nv = plant.num_positions(), plant.num_velocities()
+    rows = [j.position_start() for j in joints]
+    rows_v = [nq + j.velocity_start() for j in joints] if with_v else []
+    sel = np.zeros((len(rows) + len(rows_v), nq + nv))
+    for k, c in enumerate(rows + rows_v):
+        sel[k, c] = 1.0
+    return sel
+
+
+def build_softdelta_diagram(
+    config: SoftDeltaConfig | None = None, meshcat: Meshcat | None = None
+) -> SoftDeltaDiagram:
+    """Build the SoftDelta ("soft") or Rigid Delta ("rigid") diagram (001 §III-B, §IV-A.2).
+
+    Soft: plant state -> selector -> QbMoveVSA.joint_state; QbMoveVSA.joint_torque -> plant
+    actuation (explicit spring; its stability number at 1 ms is ~0.13, see QbMoveVSA).
+    Rigid: PD JointActuators (Kp, Kd, effort limit motor_peak_torque), implicit under SAP.
+    """
+    config = SoftDeltaConfig() if config is None else config
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
+        builder,
+    )
+    delta = add_softdelta(plant, config)
+    if config.robot == "rigid":
+        for a in map(plant.get_joint_actuator, plant.GetJointActuatorIndices()):
+            a.set_controller_gains(PdControllerGains(p=config.kp, d=config.kd))
+            a.set_effort_limit(config.motor_peak_torque)
+    plant.Finalize()
+    state = plant.get_state_output_port()
+    joint_sel = builder.AddNamedSystem(
+        "joint_state_selector", MatrixGain(_selector(plant, delta.arm_joints, True))
+    )
+    builder.Connect(state, joint_sel.get_input_port())
+    plat_sel = builder.AddNamedSystem(
+        "platform_selector", MatrixGain(_selector(plant, delta.platform_joints, False))
+    )
+    builder.Connect(state, plat_sel.get_input_port())
+    force = builder.AddNamedSystem(
+        "platform_force",
+        PlatformForce(plant.GetBodyByName("platform", delta.model_instance).index()),
+    )
+    builder.Connect(force.get_output_port(), plant.get_applied_spatial_force_input_port())
+    builder.ExportInput(force.get_input_port(), "platform_force")
+
+    vsa = None
+    if config.robot == "soft":
+        vsa = builder.AddNamedSystem(
+            "qbmove_vsa",
+            QbMoveVSA(config.qbmove, 3, config.time_step, equilibrium_preset_input=True),
+        )
+        builder.Connect(joint_sel.get_output_port(), vsa.get_joint_state_input_port())
+        builder.Connect(vsa.get_joint_torque_output_port(), plant.get_actuation_input_port())
+        builder.ExportInput(vsa.get_command_input_port(), "equilibrium_preset")
+        torque = vsa.get_joint_torque_output_port()
+        stiffness = vsa.get_joint_stiffness_output_port()
+    else:
+        builder.ExportInput(
+            plant.get_desired_state_input_port(delta.model_instance), "desired_state"
+        )
+        torque = plant.get_net_actuation_output_port()
+        stiffness = builder.AddNamedSystem(
+            "pd_stiffness", ConstantVectorSource(np.full(3, config.kp))
+        ).get_output_port()
+    outputs = {
+        "joint_state": joint_sel.get_output_port(),
+        "platform_position": plat_sel.get_output_port(),
+        "joint_stiffness": stiffness,
+        "joint_torque": torque,
+    }
+    for name, port in outputs.items():
+        builder.ExportOutput(port, name)
+    builder.ExportOutput(state, "plant_state")
+    logs = {name: LogVectorOutput(port, builder) for name, port in outputs.items()}
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    diagram = builder.Build()
+    diagram.set_name(f"softdelta_{config.robot}")
+    return SoftDeltaDiagram(
+        diagram=diagram,
+        plant=plant,
+        scene_graph=scene_graph,
+        delta=delta,
+        config=config,
+        vsa=vsa,
+        joint_log=logs["joint_state"],
+        platform_log=logs["platform_position"],
+        torque_log=logs["joint_torque"],
+        stiffness_log=logs["joint_stiffness"],
+        visualizer=visualizer,
+    )
+
+
+if __name__ == "__main__":
+    print(write_softdelta_urdf())
