@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from workbench.arrays import readonly
 from workbench.grippers import softdelta_kinematics as kin
 from workbench.optimization.errors import SolverFailure
 from workbench.params.qbmove import QbMoveParams
@@ -190,12 +191,6 @@ class CartesianStiffness:
         return float(np.linalg.norm(self.K - self.K.T) / np.linalg.norm(self.K))
 
 
-def _frozen(x: NDArray) -> NDArray:
-    x = np.array(x, dtype=float)
-    x.flags.writeable = False
-    return x
-
-
 def _stiffness_batch(
     q: NDArray, sigma: NDArray, tau: NDArray, g: SoftDeltaGeometry, p: NDArray | None = None
 ) -> tuple[NDArray, ...]:
@@ -232,14 +227,14 @@ def cartesian_stiffness(
     k = el[0] + ge[0]
     sym = 0.5 * (k + k.T)
     return CartesianStiffness(
-        K=_frozen(k),
-        elastic=_frozen(el[0]),
-        geometric=_frozen(ge[0]),
-        symmetric=_frozen(sym),
-        eigenvalues=_frozen(np.linalg.eigvalsh(sym)),
-        jacobian=_frozen(jac[0]),
-        position=_frozen(p[0]),
-        wrench=_frozen(w[0]),
+        K=readonly(k),
+        elastic=readonly(el[0]),
+        geometric=readonly(ge[0]),
+        symmetric=readonly(sym),
+        eigenvalues=readonly(np.linalg.eigvalsh(sym)),
+        jacobian=readonly(jac[0]),
+        position=readonly(p[0]),
+        wrench=readonly(w[0]),
     )
 
 
@@ -336,13 +331,13 @@ def stiffness_map(
     k = el + ge
     eig = np.linalg.eigvalsh(0.5 * (k + np.swapaxes(k, 1, 2)))
     return StiffnessMap(
-        positions=_frozen(p_out),
-        joint_angles=_frozen(q),
-        joint_torque=_frozen(tau),
-        K=_frozen(k),
-        elastic=_frozen(el),
-        geometric=_frozen(ge),
-        eigenvalues=_frozen(eig),
+        positions=readonly(p_out),
+        joint_angles=readonly(q),
+        joint_torque=readonly(tau),
+        K=readonly(k),
+        elastic=readonly(el),
+        geometric=readonly(ge),
+        eigenvalues=readonly(eig),
     )
 
 
@@ -620,11 +615,11 @@ def design_presets(
     q_eq = q - d
     motors = np.stack([q_eq + presets, q_eq - presets], axis=1)
     return PresetDesign(
-        presets=_frozen(presets),
-        motor_angles=_frozen(motors),
-        joint_stiffness=_frozen(s_opt),
-        joint_angles=_frozen(q),
-        joint_torque=_frozen(tau),
+        presets=readonly(presets),
+        motor_angles=readonly(motors),
+        joint_stiffness=readonly(s_opt),
+        joint_angles=readonly(q),
+        joint_torque=readonly(tau),
         stiffness=cartesian_stiffness(q, s_opt, tau, g),
         residual=residual,
         relative_residual=rel,

@@ -34,6 +34,7 @@ from typing import Literal
 
 import numpy as np
 
+from workbench.arrays import readonly
 from workbench.optimization.errors import SolverFailure
 from workbench.parallel import pool_context
 from workbench.params.frog import FrogParams
@@ -168,11 +169,10 @@ def loop_closure_residual(theta: np.ndarray) -> float:
 
 def make_grasp(theta: np.ndarray, params: FrogParams) -> PlanarGrasp:
     """The planar grasp with cable angles ``theta`` [rad] (arrays are made read-only)."""
-    theta = np.array(theta, dtype=float)
-    grasp = PlanarGrasp(theta, contact_distances(theta), contact_forces(theta, params))
-    for array in (grasp.theta, grasp.contact_distance, grasp.contact_force):
-        array.setflags(write=False)
-    return grasp
+    theta = readonly(theta)
+    return PlanarGrasp(
+        theta, readonly(contact_distances(theta)), readonly(contact_forces(theta, params))
+    )
 
 
 # --------------------------------------------------------------------------- public entry point
@@ -321,8 +321,8 @@ def _global_bounds(params: FrogParams) -> GraspForceBounds:
         solver="closed form",
         solves=0,
         failures=0,
-        local_optima_min=_frozen(np.array([min_total])),
-        local_optima_max=_frozen(np.array([max_total])),
+        local_optima_min=readonly(np.array([min_total])),
+        local_optima_max=readonly(np.array([max_total])),
         distinct_optima_min=1,
         distinct_optima_max=1,
         wall_time=time.perf_counter() - start,
@@ -350,11 +350,6 @@ def _bounds(
         stats=stats,
         params=params,
     )
-
-
-def _frozen(array: np.ndarray) -> np.ndarray:
-    array.setflags(write=False)
-    return array
 
 
 # --------------------------------------------------------------------------- multistart method
@@ -562,8 +557,8 @@ def _multistart_bounds(
         solver=parts[0].solver,
         solves=2 * seeds,
         failures=failures,
-        local_optima_min=_frozen(optima_min.copy()),
-        local_optima_max=_frozen(optima_max.copy()),
+        local_optima_min=readonly(optima_min),
+        local_optima_max=readonly(optima_max),
         distinct_optima_min=count_distinct(optima_min),
         distinct_optima_max=count_distinct(optima_max),
         wall_time=time.perf_counter() - start,

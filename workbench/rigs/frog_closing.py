@@ -20,6 +20,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 from workbench import atomic
+from workbench.arrays import readonly
 from workbench.grippers.frog import FrogConfig, FrogDiagram, build_frog_diagram
 from workbench.params.flexure import (
     FROG_FLEXURE_NOMINAL,
@@ -51,12 +52,6 @@ DEFAULT_OBJECT = ObjectSpec(
 SMOOTHING_WINDOW = 20  # samples: the 20-sample (0.1 s at 200 Hz) moving average of 004 §II-D
 TABLE_POINTS = 101  # samples of the resampled f_nc(p) table
 CONTACT_THRESHOLD = 0.05  # [N] a link "touches" when its normal force exceeds this
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True)
@@ -161,14 +156,14 @@ def _run(frog: FrogDiagram) -> GraspRun:
     state = frog.state_log.FindLog(context).data()
     return GraspRun(
         mode=frog.config.mode,
-        time=_frozen(tension.sample_times()),
-        cable_position=_frozen(frog.cable_position_log.FindLog(context).data()[0]),
-        tension=_frozen(tension.data().T),
-        tension_limit=_frozen(frog.limit_log.FindLog(context).data()[0]),
-        joint_angles=_frozen(state[frog.joint_angle_indices()].T),
-        contact_force=_frozen(frog.contact_log.FindLog(context).data().T),
+        time=readonly(tension.sample_times()),
+        cable_position=readonly(frog.cable_position_log.FindLog(context).data()[0]),
+        tension=readonly(tension.data().T),
+        tension_limit=readonly(frog.limit_log.FindLog(context).data()[0]),
+        joint_angles=readonly(state[frog.joint_angle_indices()].T),
+        contact_force=readonly(frog.contact_log.FindLog(context).data().T),
         finger_count=frog.config.geometry.finger_count,
-        flexure_torque=_frozen(
+        flexure_torque=readonly(
             np.array(
                 frog.plant.get_net_actuation_output_port().Eval(
                     frog.plant.GetMyContextFromRoot(context)
@@ -205,10 +200,10 @@ def measure_no_contact_table(
     run = _run(_simulate(config, duration))
     grid, f_nc = table_from_samples(run.cable_position, run.tension[:, 0])
     return NoContactTable(
-        position=_frozen(grid),
-        tension=_frozen(f_nc),
+        position=readonly(grid),
+        tension=readonly(f_nc),
         raw_position=run.cable_position,
-        raw_tension=_frozen(run.tension[:, 0]),
+        raw_tension=readonly(run.tension[:, 0]),
         duration=duration,
         max_joint_angle=float(run.joint_angles.max()),
     )

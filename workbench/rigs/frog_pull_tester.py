@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from workbench.arrays import readonly
 from workbench.grippers.frog import (
     FrogConfig,
     FrogDiagram,
@@ -75,12 +76,6 @@ REGRASP_MEASUREMENT_TIME = 120.0  # [s]
 REGRASP_HOLD_TIME = 300.0  # [s]
 REGRASP_OPEN_TIME = 5.0  # [s] ASSUMPTION: the gripper opens (unwinds) for one closing period
 SETTLE_TIME = 2.0  # [s] simulated after an analytic hold so contacts re-equilibrate
-
-
-def _frozen(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 def object_by_name(name: str) -> ObjectSpec:
@@ -305,15 +300,15 @@ def pull_test(
         seed=int(seed),
         position=(dx, dy, z0),
         yaw=yaw,
-        time=_frozen(times[keep] - grasp_time),
-        extension=_frozen(extension),
-        force=_frozen(holding),
+        time=readonly(times[keep] - grasp_time),
+        extension=readonly(extension),
+        force=readonly(holding),
         peak_force=float(holding[k]),
         extension_at_peak=float(extension[k]),
         limit_reached=limit_reached,
         left_gripper=left,
         touching_before_pull=_touching(contact0, n),
-        contact_before_pull=_frozen(contact0),
+        contact_before_pull=readonly(contact0),
         grasp_tension=tension0,
         force_limit=float(force_limit),
     )
@@ -430,12 +425,12 @@ def lift_test(
         object_name=obj.name,
         mode=mode,
         seed=int(seed),
-        time=_frozen(log.sample_times()),
-        total_contact_force=_frozen(total),
+        time=readonly(log.sample_times()),
+        total_contact_force=readonly(total),
         peak_contact_force=peak,
         crush_force=obj.crush_force,
         crushed=obj.crush_force is not None and peak > obj.crush_force,
-        final_link_force=_frozen(link_force),
+        final_link_force=readonly(link_force),
         drop=float(drop),
         lifted=bool(drop < LIFT_DROP_THRESHOLD and touched),
     )
@@ -576,10 +571,10 @@ def regrasp_test(
         + (REGRASP_MEASUREMENTS - 1) * REGRASP_HOLD_TIME
     )
     return RegraspResult(
-        protocol_time=_frozen(t),
-        holding_force=_frozen(f),
-        peak_force=_frozen(peaks),
-        slow_branch_state=_frozen(slow),
+        protocol_time=readonly(t),
+        holding_force=readonly(f),
+        peak_force=readonly(peaks),
+        slow_branch_state=readonly(slow),
         slope=slope,
         relative_change=float(slope * total / f.mean()),
         speed=float(speed),
