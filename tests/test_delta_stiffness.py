@@ -172,3 +172,91 @@ def test_design_round_trip_and_bounds() -> None:
 def test_bad_inputs(call, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def _batched_reference(q: np.ndarray, sigma: np.ndarray, tau: np.ndarray) -> dict:
+    """The batched kernel for one configuration (the path used before the scalar kernel)."""
+    p, jac, w, el, ge = ds._stiffness_batch(q[None], sigma[None], tau[None], ds._DEFAULT_GEOMETRY)
+    k = el[0] + ge[0]
+    sym = 0.5 * (k + k.T)
+    return {
+        "K": k,
+        "elastic": el[0],
+        "geometric": ge[0],
+        "symmetric": sym,
+        "eigenvalues": np.linalg.eigvalsh(sym),
+        "jacobian": jac[0],
+        "position": p[0],
+        "wrench": w[0],
+    }
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_single_path_matches_batched_path(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    q = Q_GRASP + rng.uniform(-0.35, 0.35, 3)
+    sigma = rng.uniform(2.0, 40.0, 3)
+    loaded = ds.loaded_joint_torque(q, mass=rng.uniform(0.5, 3.0))
+    for tau in (loaded, loaded + rng.normal(0.0, 0.5, 3), np.zeros(3)):
+        fast = ds._single_stiffness(q, sigma, tau, ds._DEFAULT_GEOMETRY)
+        assert fast is not None  # the scalar kernel, not the fallback, is under test
+        np.testing.assert_array_equal(ds.cartesian_stiffness(q, sigma, tau).K, fast.K)
+        ref = _batched_reference(q, sigma, tau)
+        for name, want in ref.items():
+            got = getattr(fast, name)
+            assert got.shape == want.shape and not got.flags.writeable, name
+            atol = 1e-12 * np.abs(want).max()  # relative to the field (exact 0 when unloaded)
+            np.testing.assert_allclose(got, want, rtol=0, atol=atol, err_msg=name)
+        smap = ds.stiffness_map(joint_angles=q[None], joint_stiffness=sigma, joint_torque=tau)
+        np.testing.assert_allclose(fast.K, smap.K[0], rtol=0, atol=1e-12 * np.abs(smap.K).max())
+        np.testing.assert_allclose(
+            fast.eigenvalues, smap.eigenvalues[0], rtol=0, atol=1e-12 * np.abs(smap.K).max()
+        )
+    # the duplicated kinematics agree with the kinematics module (one source of truth)
+    p, jac = kin.forward_and_jacobian(q)
+    np.testing.assert_allclose(fast.position, kin.forward(q), rtol=0, atol=1e-12 * np.abs(p).max())
+    np.testing.assert_allclose(fast.jacobian, jac, rtol=0, atol=1e-12 * np.abs(jac).max())
+
+
+def test_closed_form_joint_hessian_matches_dj_contraction() -> None:
+    # M of the scalar kernel (recovered as J^T K_G J) equals sum_l w_l dJ_li/dq_j of _kernel
+    tau = ds.loaded_joint_torque(Q_ASYM) + np.array([0.3, -0.2, 0.1])
+    fast = ds.cartesian_stiffness(Q_ASYM, SIGMA, tau)
+    _, _, jinv, dj = ds._kernel(Q_ASYM[None], ds._DEFAULT_GEOMETRY)
+    m_ref = ds.joint_hessian_terms(dj, (jinv[0].T @ tau)[None])[0]
+    m_fast = fast.jacobian.T @ fast.geometric @ fast.jacobian
+    np.testing.assert_allclose(m_fast, m_ref, rtol=0, atol=1e-11 * np.abs(m_ref).max())
+    np.testing.assert_allclose(m_fast, m_fast.T, rtol=0, atol=1e-12 * np.abs(m_ref).max())
+
+
+@pytest.mark.parametrize(
+    ("q", "error"),
+    [
+        ([1.489, -0.343, -1.744], kin.UnreachablePose),
+        ([-0.146, -1.558, 1.582], kin.SingularPose),
+    ],
+)
+def test_single_path_defers_bad_poses_to_batched_errors(q, error) -> None:
+    assert ds._single_stiffness(q, SIGMA, np.zeros(3), ds._DEFAULT_GEOMETRY) is None
+    with pytest.raises(error) as fast_err:
+        ds.cartesian_stiffness(q, SIGMA, np.zeros(3))
+    with pytest.raises(error) as ref_err:
+        _batched_reference(np.asarray(q, dtype=float), SIGMA, np.zeros(3))
+    assert str(fast_err.value) == str(ref_err.value)
+
+
+def test_single_path_accepts_sequences_and_custom_geometry() -> None:
+    from workbench.params.softdelta import SoftDeltaGeometry
+
+    tau = ds.loaded_joint_torque(Q_ASYM)
+    a = ds.cartesian_stiffness(Q_ASYM.tolist(), tuple(SIGMA), list(tau))
+    b = ds.cartesian_stiffness(Q_ASYM, SIGMA, tau)
+    np.testing.assert_array_equal(a.K, b.K)
+    geo = SoftDeltaGeometry(upper_arm_length=0.27, forearm_length=0.6)
+    tau_g = ds.loaded_joint_torque(Q_ASYM, geometry=geo)
+    fast = ds.cartesian_stiffness(Q_ASYM, SIGMA, tau_g, geo)
+    smap = ds.stiffness_map(
+        joint_angles=Q_ASYM, joint_stiffness=SIGMA, joint_torque=tau_g, geometry=geo
+    )
+    np.testing.assert_allclose(fast.K, smap.K[0], rtol=0, atol=1e-12 * np.abs(smap.K).max())
+    assert not np.allclose(fast.K, b.K)

@@ -26,6 +26,9 @@ sum_l w_l d^2 p_l / d q_i d q_j: a contracted Hessian, hence symmetric. For a tr
 platform K_C is therefore symmetric under load too (asymmetry only from round-off). dJ/dq is
 analytic: differentiating the loop closure A J = diag(b) of the kinematics module gives
 A dJ/dq_j = d diag(b)/dq_j - (dA/dq_j) J.
+Contracted with w_e this gives M in closed form (A^-T w_e = B^-1 tau), which the scalar
+single-configuration kernel behind :func:`cartesian_stiffness` uses; :func:`stiffness_map`
+keeps the batched dJ/dq form (the two agree to round-off, tested).
 
 Design: for a fixed pose and payload, q (IK) and tau = -J^T m g are fixed, so K_C is affine in
 sigma: K_C = K_G + sum_i sigma_i c_i c_i^T (c_i = row i of J^-1). Matching a target stiffness is a
@@ -35,6 +38,7 @@ presets follow from sigma by the monotone map preset -> sigma of the loaded VSA.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -75,6 +79,7 @@ PLATFORM_MASS = 0.1
 PAYLOAD_MASS: float = GRIPPER_MASS + FT_SENSOR_MASS + PLATFORM_MASS
 
 _DEFAULT_GEOMETRY = SoftDeltaGeometry()
+_Rows = tuple[tuple[float, float, float], ...]  # a 3x3 matrix as row tuples (scalar kernel)
 _BISECTION_STEPS = 70
 
 
@@ -212,11 +217,18 @@ def cartesian_stiffness(
     (001 eq. 3) and spring torques on the links ``joint_torque`` [N m] (e.g. from
     :func:`loaded_joint_torque`).
 
+    One configuration is evaluated by the scalar kernel :func:`_single_stiffness` (same formulas
+    as the batched path, equal to it to round-off, ~7x faster per call); any input it does not
+    accept as plainly valid and regular goes through the batched path, which raises the errors.
+
     Raises:
         ValueError: wrong shapes, non-finite values or sigma <= 0.
         UnreachablePose, SingularPose: from the kinematics.
     """
     g = _DEFAULT_GEOMETRY if geometry is None else geometry
+    fast = _single_stiffness(q, joint_stiffness, joint_torque, g)
+    if fast is not None:
+        return fast
     qa = _as_vec(q, "q", "rad")
     sigma = _as_vec(joint_stiffness, "joint_stiffness", "N m/rad")
     tau = _as_vec(joint_torque, "joint_torque", "N m")
@@ -235,6 +247,228 @@ def cartesian_stiffness(
         jacobian=readonly(jac[0]),
         position=readonly(p[0]),
         wrench=readonly(w[0]),
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Single configuration: scalar kernel (plain floats; numpy per-call overhead dominates at 3x3)
+# --------------------------------------------------------------------------------------------
+
+#: [-] relative margin below the kinematics' limits under which the scalar kernel defers to the
+#: batched path, so that borderline poses are accepted or rejected exactly as there.
+_FAST_MARGIN = 1e-6
+
+
+@functools.lru_cache(maxsize=32)
+def _leg_constants(g: SoftDeltaGeometry) -> tuple[tuple[float, ...], ...]:
+    """Per-leg (u_x, u_y) and the scalar geometry of ``g`` as Python floats."""
+    phi = g.leg_azimuths
+    ux = tuple(math.cos(f) for f in phi)
+    uy = tuple(math.sin(f) for f in phi)
+    scal = (
+        float(g.upper_arm_length),
+        float(g.forearm_length),
+        float(g.base_radius - g.platform_radius),
+        float(g.joint_zero_angle),
+    )
+    return ux, uy, scal
+
+
+def _plain3(x: ArrayLike) -> list[float] | None:
+    """``x`` as three floats if it is a (3,) array-like, else None (validated elsewhere)."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    return arr.tolist() if arr.shape == (3,) else None
+
+
+def _mtm(x: _Rows, y: _Rows) -> _Rows:
+    """X^T Y of 3x3 matrices given as row tuples (unrolled: no numpy or loop overhead)."""
+    (x00, x01, x02), (x10, x11, x12), (x20, x21, x22) = x
+    (y00, y01, y02), (y10, y11, y12), (y20, y21, y22) = y
+    return (
+        (x00 * y00 + x10 * y10 + x20 * y20, x00 * y01 + x10 * y11 + x20 * y21,
+         x00 * y02 + x10 * y12 + x20 * y22),
+        (x01 * y00 + x11 * y10 + x21 * y20, x01 * y01 + x11 * y11 + x21 * y21,
+         x01 * y02 + x11 * y12 + x21 * y22),
+        (x02 * y00 + x12 * y10 + x22 * y20, x02 * y01 + x12 * y11 + x22 * y21,
+         x02 * y02 + x12 * y12 + x22 * y22),
+    )  # fmt: skip
+
+
+def _mm(x: _Rows, y: _Rows) -> _Rows:
+    """X Y of 3x3 matrices given as row tuples (unrolled)."""
+    (x00, x01, x02), (x10, x11, x12), (x20, x21, x22) = x
+    (y00, y01, y02), (y10, y11, y12), (y20, y21, y22) = y
+    return (
+        (x00 * y00 + x01 * y10 + x02 * y20, x00 * y01 + x01 * y11 + x02 * y21,
+         x00 * y02 + x01 * y12 + x02 * y22),
+        (x10 * y00 + x11 * y10 + x12 * y20, x10 * y01 + x11 * y11 + x12 * y21,
+         x10 * y02 + x11 * y12 + x12 * y22),
+        (x20 * y00 + x21 * y10 + x22 * y20, x20 * y01 + x21 * y11 + x22 * y21,
+         x20 * y02 + x21 * y12 + x22 * y22),
+    )  # fmt: skip
+
+
+def _single_stiffness(
+    q: ArrayLike, joint_stiffness: ArrayLike, joint_torque: ArrayLike, g: SoftDeltaGeometry
+) -> CartesianStiffness | None:
+    """K_C at one configuration in plain floats, or None to defer to the batched path.
+
+    Same kinematics as :mod:`workbench.grippers.softdelta_kinematics` (forward: three-sphere
+    intersection, lower root; A rows a_i = p + r u_i - e_i, b_i = a_i . de_i/dq_i; J = A^-1 B,
+    J^-1 = B^-1 A) and as :func:`_kernel`, with the joint-space geometric stiffness in closed
+    form: contracting A dJ/dq_j = RHS_j of :func:`_kernel` with w_e gives, since
+    A^-T w_e = A^-T A^T B^-1 tau = B^-1 tau =: v,
+
+        M_ij = v_i D_ij + v_j D_ji - (sum_m v_m) (J^T J)_ij + delta_ij v_i extra_i,
+
+    D_ik = de_i . J e_k, extra_i = a_i . d^2e_i/dq_i^2 - |de_i/dq_i|^2: symmetric, as the module
+    docstring states. Returns None on anything not plainly valid and regular (shapes, non-finite
+    values, sigma <= 0, poses within :data:`_FAST_MARGIN` of the kinematics' limits), so the
+    batched path raises the usual errors or decides the borderline case.
+    """
+    qv = _plain3(q)
+    sg = _plain3(joint_stiffness)
+    tv = _plain3(joint_torque)
+    if qv is None or sg is None or tv is None:
+        return None
+    total = sum(qv) + sum(sg) + sum(tv)
+    if not (total - total == 0.0 and sg[0] > 0.0 and sg[1] > 0.0 and sg[2] > 0.0):
+        return None  # non-finite (an inf or nan makes total non-finite) or sigma <= 0
+    ux, uy, (la, lb, rr, jza) = _leg_constants(g)
+    bound = kin.MAX_CONDITION * (1.0 - _FAST_MARGIN)
+    q0, q1, q2 = qv
+    c0, c1, c2 = math.cos(jza - q0), math.cos(jza - q1), math.cos(jza - q2)  # theta = jza - q
+    s0, s1, s2 = math.sin(jza - q0), math.sin(jza - q1), math.sin(jza - q2)
+
+    # forward kinematics (kin.forward): sphere centres c_i = e_i - r u_i, radius L_b
+    r0, r1, r2 = rr + la * c0, rr + la * c1, rr + la * c2
+    cx2, cy2, cz2 = r2 * ux[2], r2 * uy[2], -la * s2
+    ax, ay, az = r0 * ux[0] - cx2, r0 * uy[0] - cy2, -la * s0 - cz2
+    bx, by, bz = r1 * ux[1] - cx2, r1 * uy[1] - cy2, -la * s1 - cz2
+    nx, ny, nz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    nn = nx * nx + ny * ny + nz * nz
+    aa, bb = ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz
+    if not nn > (1e-12 * aa * bb + (1e-9 * lb * lb) ** 2) * (1.0 + _FAST_MARGIN):
+        return None  # (nearly) collinear sphere centres
+    wx, wy, wz = aa * bx - bb * ax, aa * by - bb * ay, aa * bz - bb * az
+    ox = (wy * nz - wz * ny) / (2 * nn)
+    oy = (wz * nx - wx * nz) / (2 * nn)
+    oz = (wx * ny - wy * nx) / (2 * nn)
+    h2 = lb * lb - (ox * ox + oy * oy + oz * oz)
+    if not h2 > _FAST_MARGIN * lb * lb:
+        return None  # spheres do not (robustly) intersect
+    st = -math.sqrt(h2) / math.sqrt(nn) * (1.0 if nz >= 0.0 else -1.0)
+    px, py, pz = cx2 + ox + st * nx, cy2 + oy + st * ny, cz2 + oz + st * nz
+
+    # loop closure A dp = diag(b) dq: rows a_i = p + r u_i - e_i, de_i = L_a (s u_i + c z)
+    t0, t1, t2 = -rr - la * c0, -rr - la * c1, -rr - la * c2
+    a = (
+        (px + t0 * ux[0], py + t0 * uy[0], pz + la * s0),
+        (px + t1 * ux[1], py + t1 * uy[1], pz + la * s1),
+        (px + t2 * ux[2], py + t2 * uy[2], pz + la * s2),
+    )
+    de = (
+        (la * s0 * ux[0], la * s0 * uy[0], la * c0),
+        (la * s1 * ux[1], la * s1 * uy[1], la * c1),
+        (la * s2 * ux[2], la * s2 * uy[2], la * c2),
+    )
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    (d00, d01, d02), (d10, d11, d12), (d20, d21, d22) = de
+    b0 = a00 * d00 + a01 * d01 + a02 * d02
+    b1 = a10 * d10 + a11 * d11 + a12 * d12
+    b2 = a20 * d20 + a21 * d21 + a22 * d22
+    if not min(abs(b0), abs(b1), abs(b2)) * bound > la * lb:
+        return None  # kappa_B too large (serial singularity)
+    co0, co1, co2 = a11 * a22 - a12 * a21, a12 * a20 - a10 * a22, a10 * a21 - a11 * a20
+    det = a00 * co0 + a01 * co1 + a02 * co2
+    if det == 0.0:
+        return None
+    i00, i01, i02 = co0 / det, (a02 * a21 - a01 * a22) / det, (a01 * a12 - a02 * a11) / det
+    i10, i11, i12 = co1 / det, (a00 * a22 - a02 * a20) / det, (a02 * a10 - a00 * a12) / det
+    i20, i21, i22 = co2 / det, (a01 * a20 - a00 * a21) / det, (a00 * a11 - a01 * a10) / det
+    fa = (
+        a00 * a00 + a01 * a01 + a02 * a02 + a10 * a10 + a11 * a11
+        + a12 * a12 + a20 * a20 + a21 * a21 + a22 * a22
+    )  # fmt: skip
+    fi = (
+        i00 * i00 + i01 * i01 + i02 * i02 + i10 * i10 + i11 * i11
+        + i12 * i12 + i20 * i20 + i21 * i21 + i22 * i22
+    )  # fmt: skip
+    if not math.sqrt(fa * fi) < bound:  # kappa_A = ||A/L_b||_F ||(A/L_b)^-1||_F
+        return None
+    jac = (  # J = A^-1 diag(b)
+        (i00 * b0, i01 * b1, i02 * b2),
+        (i10 * b0, i11 * b1, i12 * b2),
+        (i20 * b0, i21 * b1, i22 * b2),
+    )
+    jinv = (  # J^-1 = diag(b)^-1 A
+        (a00 / b0, a01 / b0, a02 / b0),
+        (a10 / b1, a11 / b1, a12 / b1),
+        (a20 / b2, a21 / b2, a22 / b2),
+    )
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = jinv
+    sg0, sg1, sg2 = sg
+    tv0, tv1, tv2 = tv
+    w = (  # w_e = J^-T tau
+        j00 * tv0 + j10 * tv1 + j20 * tv2,
+        j01 * tv0 + j11 * tv1 + j21 * tv2,
+        j02 * tv0 + j12 * tv1 + j22 * tv2,
+    )
+    el = _mtm(
+        jinv,
+        (
+            (sg0 * j00, sg0 * j01, sg0 * j02),
+            (sg1 * j10, sg1 * j11, sg1 * j12),
+            (sg2 * j20, sg2 * j21, sg2 * j22),
+        ),
+    )  # J^-T K_J J^-1
+
+    # joint-space geometric stiffness M (closed form above), then K_G = J^-T M J^-1
+    v0, v1, v2 = tv0 / b0, tv1 / b1, tv2 / b2
+    vs = v0 + v1 + v2
+    (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = _mm(de, jac)  # D = [de_i^T] J
+    (g00, g01, g02), (_, g11, g12), (_, _, g22) = _mtm(jac, jac)
+    # extra_i = a_i . d^2e_i/dq_i^2 - |de_i/dq_i|^2, d^2e_i/dq_i^2 = L_a (-c_i u_i + s_i z)
+    x0 = la * (s0 * a02 - c0 * (a00 * ux[0] + a01 * uy[0])) - (d00 * d00 + d01 * d01 + d02 * d02)
+    x1 = la * (s1 * a12 - c1 * (a10 * ux[1] + a11 * uy[1])) - (d10 * d10 + d11 * d11 + d12 * d12)
+    x2 = la * (s2 * a22 - c2 * (a20 * ux[2] + a21 * uy[2])) - (d20 * d20 + d21 * d21 + d22 * d22)
+    m01 = v0 * e01 + v1 * e10 - vs * g01
+    m02 = v0 * e02 + v2 * e20 - vs * g02
+    m12 = v1 * e12 + v2 * e21 - vs * g12
+    m = (
+        (2.0 * v0 * e00 - vs * g00 + v0 * x0, m01, m02),
+        (m01, 2.0 * v1 * e11 - vs * g11 + v1 * x1, m12),
+        (m02, m12, 2.0 * v2 * e22 - vs * g22 + v2 * x2),
+    )
+    ge = _mtm(jinv, _mm(m, jinv))
+    (l00, l01, l02), (l10, l11, l12), (l20, l21, l22) = el
+    (h00, h01, h02), (h10, h11, h12), (h20, h21, h22) = ge
+    k_c = (
+        (l00 + h00, l01 + h01, l02 + h02),
+        (l10 + h10, l11 + h11, l12 + h12),
+        (l20 + h20, l21 + h21, l22 + h22),
+    )
+    (k00, k01, k02), (k10, k11, k12), (k20, k21, k22) = k_c
+    y01, y02, y12 = 0.5 * (k01 + k10), 0.5 * (k02 + k20), 0.5 * (k12 + k21)
+    sym = ((k00, y01, y02), (y01, k11, y12), (y02, y12, k22))
+    mats = np.array((k_c, el, ge, sym, jac))
+    mats.flags.writeable = False
+    vecs = np.array(((px, py, pz), w))
+    vecs.flags.writeable = False
+    eig = np.linalg.eigvalsh(mats[3])
+    eig.flags.writeable = False
+    return CartesianStiffness(
+        K=mats[0],
+        elastic=mats[1],
+        geometric=mats[2],
+        symmetric=mats[3],
+        eigenvalues=eig,
+        jacobian=mats[4],
+        position=vecs[0],
+        wrench=vecs[1],
     )
 
 
