@@ -49,13 +49,21 @@ from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
+    Multiplexer,
     VectorLogSink,
 )
 
 from workbench.grippers import softdelta_kinematics as kin
 from workbench.models import make_parser
 from workbench.params.qbmove import QbMoveParams
-from workbench.params.softdelta import SoftDeltaGeometry
+from workbench.params.softdelta import (
+    ARM_MASS,
+    ELBOW_MASS,
+    FT_SENSOR_MASS,
+    GRIPPER_MASS,
+    PLATFORM_MASS,
+    SoftDeltaGeometry,
+)
 from workbench.systems.qbmove_vsa import QbMoveVSA
 
 __all__ = [
@@ -76,14 +84,6 @@ SOFTDELTA_URL = "package://workbench_models/softdelta/softdelta.urdf"
 ROBOTS = ("soft", "rigid")
 GRAVITY = 9.81  # [m/s^2] Drake's default |g|
 
-# --- mass properties (ASSUMPTION: 001 gives no link masses; documented in urdf/softdelta/README)
-#: [kg] upper arm: a 0.25 m carbon/aluminium tube with its clamp (ASSUMPTION).
-ARM_MASS = 0.15
-#: [kg] half of one parallelogram forearm pair (2 rods + 2 cross pins, ~0.1 kg) lumped at the
-#: elbow; the other half is in PLATFORM_MASS (ASSUMPTION, standard delta-robot lumping).
-ELBOW_MASS = 0.05
-#: [kg] platform disc (0.1 kg, ASSUMPTION) + the three other forearm halves (3 x 0.05 kg).
-PLATFORM_MASS = 0.25
 #: [kg] and [kg m^2] each intermediate body of the prismatic chain: massless in the real robot,
 #: small so it does not change the dynamics (< 0.1 % of the platform mass) yet keeps M regular.
 CHAIN_MASS = 1e-4
@@ -260,13 +260,21 @@ class SoftDeltaConfig:
             ~3 N m intermittent output torque.
         motor_speed_limit: [rad/s] DCX22S no-load ~10,000 rpm / 231 = 4.5 rad/s. ASSUMPTION;
             recorded (a PD set point is not speed-limited here).
+        displacement_rig: add the static-displacement rig (001 §IV-B validation): PD-controlled
+            JointActuators on the platform's x, y, z coordinates (implicit under SAP), exported
+            input "rig_position" (3) p_BoPo_B set point [m] and output "rig_force" (3) [N], the
+            force the rig applies on the platform, expressed in B (= W up to the base offset).
+        rig_stiffness: [N/m] rig PD proportional gain (default 1e5: 0.1 mm error at 10 N; the
+            error does not matter, the rig reports the actual position).
+        rig_damping: [N s/m] rig PD derivative gain (default 1e3, ~1.6x critical for the
+            ~1 kg platform + payload + reflected arm inertia: 2 sqrt(1e5 * 1) = 632).
     """
 
     robot: str = "soft"
     time_step: float = 1e-3
     preset: float = 0.0
-    gripper_mass: float = 0.590
-    sensor_mass: float = 0.0917
+    gripper_mass: float = GRIPPER_MASS
+    sensor_mass: float = FT_SENSOR_MASS
     payload_offset: float = 0.1
     geometry: SoftDeltaGeometry = field(default_factory=SoftDeltaGeometry)
     qbmove: QbMoveParams = field(default_factory=QbMoveParams)
@@ -275,6 +283,9 @@ class SoftDeltaConfig:
     motor_rated_torque: float = 1.6
     motor_peak_torque: float = 3.0
     motor_speed_limit: float = 4.5
+    displacement_rig: bool = False
+    rig_stiffness: float = 1e5
+    rig_damping: float = 1e3
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -287,7 +298,12 @@ class SoftDeltaConfig:
             )
         for name in ("gripper_mass", "sensor_mass", "payload_offset", "kd"):
             _positive(name, getattr(self, name), "SI", allow_zero=True)
-        for name in ("kp", "motor_rated_torque", "motor_peak_torque", "motor_speed_limit"):
+        if not isinstance(self.displacement_rig, bool):
+            raise ValueError(
+                f"SoftDeltaConfig.displacement_rig = {self.displacement_rig!r} must be a bool."
+            )
+        names = ("kp", "motor_rated_torque", "motor_peak_torque", "motor_speed_limit")
+        for name in (*names, "rig_stiffness", "rig_damping"):
             _positive(name, getattr(self, name), "SI")
         pmax = self.qbmove.max_preset
         if not (isinstance(self.preset, (int, float)) and 0.0 <= self.preset <= pmax):
@@ -440,7 +456,8 @@ class SoftDeltaDiagram:
     "desired_state" (rigid, 6: q_d [rad], v_d [rad/s]); "platform_force" (3) [N] in W.
     Exported outputs: "joint_state" (6: q [rad], v [rad/s] of the arms), "platform_position"
     (3) p_BoPo_B [m], "joint_stiffness" (3) [N m/rad] (VSA sigma, or Kp for rigid),
-    "joint_torque" (3) [N m] actuator torque on the arms, "plant_state".
+    "joint_torque" (3) [N m] actuator torque on the arms, "plant_state". With
+    ``displacement_rig``: input "rig_position" (3) [m], output "rig_force" (3) [N].
 
     Attributes:
         diagram, plant, scene_graph: the Diagram, the SAP plant, its SceneGraph.
@@ -554,6 +571,35 @@ def _selector(plant: MultibodyPlant, joints: tuple[Joint, ...], with_v: bool) ->
     return sel
 
 
+def _add_rig(builder: DiagramBuilder, plant: MultibodyPlant, desired: object, rigid: bool) -> None:
+    """Export "rig_position" (3) and "rig_force" (3) and, for "rigid", "desired_state" (6).
+
+    The instance's desired state is (q_d of the 6 actuators, v_d of the 6) in actuator order
+    (arms 0..2, rig 3..5): q_d[3:6] = rig_position, v_d[3:6] = 0; the arms' entries carry the
+    rigid robot's (q_d, v_d) or zeros (soft: those actuators have no PD gains).
+    """
+    n_in = 9 if rigid else 3
+    gain = np.zeros((12, n_in))
+    if rigid:
+        gain[0:3, 0:3] = np.eye(3)  # q_d of the arms
+        gain[6:9, 3:6] = np.eye(3)  # v_d of the arms
+        gain[3:6, 6:9] = np.eye(3)  # rig position
+    else:
+        gain[3:6, 0:3] = np.eye(3)
+    mapper = builder.AddNamedSystem("rig_desired_state", MatrixGain(gain))
+    builder.Connect(mapper.get_output_port(), desired)
+    if rigid:
+        mux = builder.AddNamedSystem("rig_mux", Multiplexer([6, 3]))
+        builder.Connect(mux.get_output_port(), mapper.get_input_port())
+        builder.ExportInput(mux.get_input_port(0), "desired_state")
+        builder.ExportInput(mux.get_input_port(1), "rig_position")
+    else:
+        builder.ExportInput(mapper.get_input_port(), "rig_position")
+    force = builder.AddNamedSystem("rig_force_selector", MatrixGain(np.eye(6)[3:6]))
+    builder.Connect(plant.get_net_actuation_output_port(), force.get_input_port())
+    builder.ExportOutput(force.get_output_port(), "rig_force")
+
+
 def build_softdelta_diagram(
     config: SoftDeltaConfig | None = None, meshcat: Meshcat | None = None
 ) -> SoftDeltaDiagram:
@@ -574,7 +620,17 @@ def build_softdelta_diagram(
         for a in map(plant.get_joint_actuator, plant.GetJointActuatorIndices()):
             a.set_controller_gains(PdControllerGains(p=config.kp, d=config.kd))
             a.set_effort_limit(config.motor_peak_torque)
+    if config.displacement_rig:
+        # Actuators after the arms' (indices 3..5). Drake allows PD and plain actuators in one
+        # model instance; the instance's desired state then covers all six (arms ignored if
+        # they have no gains), and the actuation input of a PD actuator is a feedforward.
+        for joint in delta.platform_joints:
+            rig = plant.AddJointActuator(f"{joint.name()}_rig", joint)
+            rig.set_controller_gains(
+                PdControllerGains(p=config.rig_stiffness, d=config.rig_damping)
+            )
     plant.Finalize()
+    n_u = plant.num_actuators()  # 3, or 6 with the rig
     state = plant.get_state_output_port()
     joint_sel = builder.AddNamedSystem(
         "joint_state_selector", MatrixGain(_selector(plant, delta.arm_joints, True))
@@ -598,18 +654,24 @@ def build_softdelta_diagram(
             QbMoveVSA(config.qbmove, 3, config.time_step, equilibrium_preset_input=True),
         )
         builder.Connect(joint_sel.get_output_port(), vsa.get_joint_state_input_port())
-        builder.Connect(vsa.get_joint_torque_output_port(), plant.get_actuation_input_port())
+        pad = builder.AddNamedSystem("vsa_to_actuation", MatrixGain(np.eye(n_u, 3)))
+        builder.Connect(vsa.get_joint_torque_output_port(), pad.get_input_port())
+        builder.Connect(pad.get_output_port(), plant.get_actuation_input_port())
         builder.ExportInput(vsa.get_command_input_port(), "equilibrium_preset")
         torque = vsa.get_joint_torque_output_port()
         stiffness = vsa.get_joint_stiffness_output_port()
     else:
-        builder.ExportInput(
-            plant.get_desired_state_input_port(delta.model_instance), "desired_state"
-        )
-        torque = plant.get_net_actuation_output_port()
+        arm_effort = builder.AddNamedSystem("arm_effort", MatrixGain(np.eye(3, n_u)))
+        builder.Connect(plant.get_net_actuation_output_port(), arm_effort.get_input_port())
+        torque = arm_effort.get_output_port()
         stiffness = builder.AddNamedSystem(
             "pd_stiffness", ConstantVectorSource(np.full(3, config.kp))
         ).get_output_port()
+    desired = plant.get_desired_state_input_port(delta.model_instance)
+    if config.displacement_rig:
+        _add_rig(builder, plant, desired, config.robot == "rigid")
+    elif config.robot == "rigid":
+        builder.ExportInput(desired, "desired_state")
     outputs = {
         "joint_state": joint_sel.get_output_port(),
         "platform_position": plat_sel.get_output_port(),

@@ -49,7 +49,7 @@ from workbench.arrays import readonly
 from workbench.grippers import softdelta_kinematics as kin
 from workbench.optimization.errors import SolverFailure
 from workbench.params.qbmove import QbMoveParams
-from workbench.params.softdelta import GRASP_Q, SoftDeltaGeometry
+from workbench.params.softdelta import GRASP_Q, PLATFORM_LOAD, SoftDeltaGeometry
 
 __all__ = [
     "GRAVITY",
@@ -71,12 +71,10 @@ __all__ = [
 
 #: [m/s^2] gravity in B (z up).
 GRAVITY: NDArray[np.float64] = np.array([0.0, 0.0, -9.81])
-GRIPPER_MASS = 0.590  # [kg] SoftGripper, 001 §III-A ("total weight of the gripper is 590g")
-FT_SENSOR_MASS = 0.0917  # [kg] ATI mini 45, 001 §IV-A.2 (91.7 g)
-#: [kg] ASSUMPTION: moving platform (plate + joints); not given in 001. Forearms neglected.
-PLATFORM_MASS = 0.1
-#: [kg] default payload hanging at the platform: gripper + F/T sensor + platform.
-PAYLOAD_MASS: float = GRIPPER_MASS + FT_SENSOR_MASS + PLATFORM_MASS
+#: [kg] default payload hanging at the platform: platform (with the forearm halves) + gripper +
+#: F/T sensor, as in the plant (workbench.params.softdelta). The arms' own weight is outside
+#: 001 eq. 4 (massless links); rigs.softdelta_displacement shows how to fold it in.
+PAYLOAD_MASS: float = PLATFORM_LOAD
 
 _DEFAULT_GEOMETRY = SoftDeltaGeometry()
 _Rows = tuple[tuple[float, float, float], ...]  # a 3x3 matrix as row tuples (scalar kernel)

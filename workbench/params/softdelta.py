@@ -31,6 +31,23 @@ LIFTED_Q: float = 0.7854
 #: [m] edge of the cubic frame that carries the robot, 001 §III (1 x 1 x 1 m structure).
 FRAME_SIZE: float = 1.0
 
+# --- masses: one source for the plant (workbench.grippers.softdelta) and the statics
+# (workbench.optimization.delta_stiffness). 001 gives no link masses (documented in
+# urdf/softdelta/README.md).
+#: [kg] SoftGripper, 001 §III-A ("total weight of the gripper is 590g").
+GRIPPER_MASS: float = 0.590
+#: [kg] ATI mini 45 F/T sensor, 001 §IV-A.2 (91.7 g).
+FT_SENSOR_MASS: float = 0.0917
+#: [kg] upper arm: a 0.25 m carbon/aluminium tube with its clamp (ASSUMPTION).
+ARM_MASS: float = 0.15
+#: [kg] half of one parallelogram forearm pair (2 rods + 2 cross pins, ~0.1 kg) lumped at the
+#: elbow; the other half is in PLATFORM_MASS (ASSUMPTION, standard delta-robot lumping).
+ELBOW_MASS: float = 0.05
+#: [kg] platform disc (0.1 kg, ASSUMPTION) + the three other forearm halves (3 x 0.05 kg).
+PLATFORM_MASS: float = 0.25
+#: [kg] everything the platform carries without the arms: platform + gripper + F/T sensor.
+PLATFORM_LOAD: float = PLATFORM_MASS + GRIPPER_MASS + FT_SENSOR_MASS
+
 _MIN_AZIMUTH_GAP = math.pi / 6  # [rad] ASSUMPTION: legs closer than 30 deg are not a delta
 
 
