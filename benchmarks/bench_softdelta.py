@@ -1,7 +1,9 @@
-"""SoftDelta: Cartesian stiffness per configuration, the 81-point map, a 3 s hold simulation.
+"""SoftDelta: Cartesian stiffness per configuration, the 81-point map, 3 s simulations.
 
-The issue's trajectory-tracking case (3 s at real-time factor >= 2) needs the ILC/PID
-controllers, which are not built yet; the hold of the grasp pose times the same plant.
+Simulations: a 3 s hold of the grasp pose (soft and rigid), and "softdelta-tracking-3s", one
+3 s trajectory-tracking trial of the soft SoftDelta with the JointTrackingController (IK
+feedforward + PID, 001 §III-C / §V) on the min-jerk cycle; the same per-step cost as one ILC
+iteration. Target for all three: real-time factor >= 2 (1.5 s wall).
 """
 
 from __future__ import annotations
@@ -58,8 +60,14 @@ def _hold(delta: Any) -> None:
     simulator.AdvanceTo(SIM_TIME)
 
 
+def _tracking(_: Any) -> None:
+    from workbench.rigs.softdelta_tracking import run_pid
+
+    run_pid()  # builds the diagram + controller, simulates the 3 s cycle, resamples the logs
+
+
 def cases(quick: bool) -> list[Case]:
-    """K_C per call (target 50 us), the 9 x 9 map (target 20 ms), 3 s holds (target RTF 2)."""
+    """K_C per call (target 50 us), the 9 x 9 map (target 20 ms), 3 s holds and tracking (RTF 2)."""
     repeats = 3 if quick else 10
     return [
         Case(
@@ -95,5 +103,12 @@ def cases(quick: bool) -> list[Case]:
             target=SIM_TIME / 2,
             setup=lambda: _hold_setup("rigid"),
             warmup=False,
+        ),
+        Case(
+            "softdelta-tracking-3s",
+            "3 s min-jerk tracking trial, soft robot + JointTrackingController (IK + PID)",
+            _tracking,
+            repeats=1 if quick else 3,
+            target=SIM_TIME / 2,
         ),
     ]

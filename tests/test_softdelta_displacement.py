@@ -13,7 +13,6 @@ from workbench.params.qbmove import spring_torque
 from workbench.params.softdelta import GRASP_Q
 from workbench.rigs.softdelta_displacement import (
     DisplacementResult,
-    hold_command,
     static_displacement_test,
 )
 
@@ -66,13 +65,13 @@ def test_soft_arm_gravity_is_a_few_percent_of_the_vsa_stiffness() -> None:
 
 def test_hold_command_balances_the_springs_and_gravity() -> None:
     delta = build_softdelta_diagram(SoftDeltaConfig(preset=0.4))
-    command = hold_command(delta, GRASP_Q)
+    command = delta.hold_command(GRASP_Q)
     q_eq, pre = command[0::2], command[1::2]
     tau = spring_torque(np.full(3, GRASP_Q), q_eq + pre, q_eq - pre, delta.config.qbmove)
     np.testing.assert_allclose(tau, delta.hold_torque(GRASP_Q), rtol=1e-9)
     assert np.all(pre == 0.4)
     rigid = build_softdelta_diagram(SoftDeltaConfig(robot="rigid"))
-    q_d = hold_command(rigid, GRASP_Q)[:3]
+    q_d = rigid.hold_command(GRASP_Q)[:3]
     np.testing.assert_allclose(rigid.config.kp * (q_d - GRASP_Q), rigid.hold_torque(GRASP_Q))
 
 

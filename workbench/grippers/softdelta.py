@@ -52,10 +52,11 @@ from pydrake.systems.primitives import (
     Multiplexer,
     VectorLogSink,
 )
+from scipy.optimize import brentq
 
 from workbench.grippers import softdelta_kinematics as kin
 from workbench.models import make_parser
-from workbench.params.qbmove import QbMoveParams
+from workbench.params.qbmove import QbMoveParams, spring_torque
 from workbench.params.softdelta import (
     ARM_MASS,
     ELBOW_MASS,
@@ -537,6 +538,38 @@ class SoftDeltaDiagram:
         g_plat = np.array([tau_g[j.velocity_start()] for j in self.delta.platform_joints])
         jac = kin.jacobian(q_arm, self.config.geometry)
         return -(g_arm + jac.T @ g_plat)
+
+    def hold_command(self, q: np.ndarray | float) -> np.ndarray:
+        """The command that holds the loaded robot still at arm angles ``q`` [rad].
+
+        "soft": "equilibrium_preset" (q_eq_i, p) with q_eq_i solving
+        spring_torque(q_i, q_eq + p, q_eq - p) = hold_torque_i (001 eq. 1 against gravity, arms
+        included; the spring torque increases with q_eq, so the root is unique). "rigid":
+        "desired_state" with q_d = q + hold_torque / Kp, v_d = 0 (the PD torque Kp (q_d - q) is
+        then the hold torque at q).
+
+        Raises:
+            ValueError: the springs cannot hold the pose within +-1.5 rad of deflection.
+        """
+        q_arm = np.array(np.broadcast_to(np.asarray(q, dtype=float), (3,)))
+        hold = self.hold_torque(q_arm)
+        if self.config.robot == "rigid":
+            return self.command(q_arm + hold / self.config.kp)
+        vp, pre = self.config.qbmove, self.config.preset
+        q_eq = np.empty(3)
+        for i in range(3):
+
+            def residual(x: float, i: int = i) -> float:
+                return float(spring_torque(q_arm[i], x + pre, x - pre, vp)) - float(hold[i])
+
+            lo, hi = q_arm[i] - 1.5, q_arm[i] + 1.5
+            if residual(lo) * residual(hi) > 0.0:
+                raise ValueError(
+                    f"leg {i + 1}: the VSA at preset {pre:g} rad cannot hold {hold[i]:.3g} N m "
+                    f"at q = {q_arm[i]:.4g} rad within 1.5 rad of spring deflection."
+                )
+            q_eq[i] = brentq(residual, lo, hi, xtol=1e-13)
+        return self.command(q_eq)
 
 
 def initial_state(config: SoftDeltaConfig, q: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:

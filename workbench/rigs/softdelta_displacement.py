@@ -9,8 +9,8 @@ robot holds its command, and the rig force is read once the platform is static.
 Procedure (one grid node):
 
 1. Reference pose q0 (default the grasp pose, 001 §IV-B). The command makes the robot alone
-   hold its loaded weight at q0 (:func:`hold_command`: VSA equilibria, or the PD set point
-   raised by tau/Kp), so the rig force at dx = 0 is ~0.
+   hold its loaded weight at q0 (``SoftDeltaDiagram.hold_command``: VSA equilibria, or the PD
+   set point raised by tau/Kp), so the rig force at dx = 0 is ~0.
 2. Start at rest in the consistent configuration q = IK(p0 + dx) (motors at the command), rig set
    point p0 + dx, simulate ``settle_time``.
 3. Measured force f(dx) = f_rig(dx) - f_rig(0): the extra external force holding the platform
@@ -38,7 +38,6 @@ from dataclasses import dataclass, replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from pydrake.systems.analysis import Simulator
-from scipy.optimize import brentq
 from tqdm import tqdm
 
 from workbench.arrays import readonly
@@ -50,14 +49,12 @@ from workbench.optimization.delta_stiffness import (
     force_metric,
     grid_displacements,
 )
-from workbench.params.qbmove import spring_torque
 from workbench.params.softdelta import GRASP_Q
 
 __all__ = [
     "SETTLE_TIME",
     "DisplacementResult",
     "arm_gravity",
-    "hold_command",
     "static_displacement_test",
 ]
 
@@ -110,38 +107,6 @@ class DisplacementResult:
     def distance(self) -> NDArray[np.float64]:
         """[m] (N,) |dx| in the x-y plane (the grid's radial offset)."""
         return np.hypot(self.commanded[:, 0], self.commanded[:, 1])
-
-
-def hold_command(delta: SoftDeltaDiagram, q: ArrayLike) -> NDArray[np.float64]:
-    """The command that holds the loaded robot still at joint angles ``q`` [rad].
-
-    "soft": (q_eq_i, p) per leg with q_eq_i solving spring_torque(q_i, q_eq + p, q_eq - p) =
-    hold_torque_i (001 eq. 1 against gravity, arms included; the spring torque increases with
-    q_eq, so the root is unique). "rigid": PD set point q_d = q + hold_torque / Kp, v_d = 0
-    (the PD torque Kp (q_d - q) is then the hold torque at q).
-
-    Raises:
-        ValueError: the springs cannot hold the pose within +-1.5 rad of deflection.
-    """
-    q_arm = np.array(np.broadcast_to(np.asarray(q, dtype=float), (3,)))
-    hold = delta.hold_torque(q_arm)
-    if delta.config.robot == "rigid":
-        return delta.command(q_arm + hold / delta.config.kp)
-    vp, pre = delta.config.qbmove, delta.config.preset
-    q_eq = np.empty(3)
-    for i in range(3):
-
-        def residual(x: float, i: int = i) -> float:
-            return float(spring_torque(q_arm[i], x + pre, x - pre, vp)) - float(hold[i])
-
-        lo, hi = q_arm[i] - 1.5, q_arm[i] + 1.5
-        if residual(lo) * residual(hi) > 0.0:
-            raise ValueError(
-                f"leg {i + 1}: the VSA at preset {pre:g} rad cannot hold {hold[i]:.3g} N m at "
-                f"q = {q_arm[i]:.4g} rad within 1.5 rad of spring deflection."
-            )
-        q_eq[i] = brentq(residual, lo, hi, xtol=1e-13)
-    return delta.command(q_eq)
 
 
 def arm_gravity(delta: SoftDeltaDiagram, q: ArrayLike) -> tuple[NDArray, NDArray]:
@@ -230,7 +195,7 @@ def static_displacement_test(
     delta = build_softdelta_diagram(config)
     p0 = kin.forward(q_ref, config.geometry)
     kin.inverse(p0 + dxs, config.geometry)  # every node reachable, before any simulation
-    command = hold_command(delta, q_ref)
+    command = delta.hold_command(q_ref)
     f_ref, _, sigma, tau, _ = _settle(delta, command, q_ref, p0, np.zeros(3), settle_time)
     k_c = cartesian_stiffness(q_ref, sigma, tau, config.geometry).K
     g_arm, k_arm = arm_gravity(delta, q_ref)
