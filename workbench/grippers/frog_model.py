@@ -29,6 +29,7 @@ import numpy as np
 
 from workbench.params.domain import count, quantity, validate
 from workbench.params.frog import FrogParams
+from workbench.urdf_text import inertial, number
 
 __all__ = ["FrogGeometry", "frog_urdf", "link_inertia", "write_frog_urdf"]
 
@@ -226,17 +227,11 @@ def link_inertia(
 
 def _f(x: float) -> str:
     """A number for the URDF: 9 significant digits, -0 printed as 0."""
-    s = f"{x:.9g}"
-    return "0" if s in ("-0", "0") else s
+    return number(x, 9)
 
 
 def _inertial(m: float, p: np.ndarray, inertia: np.ndarray) -> str:
-    return (
-        f'    <inertial>\n      <origin xyz="{_f(p[0])} {_f(p[1])} {_f(p[2])}"/>\n'
-        f'      <mass value="{_f(m)}"/>\n'
-        f'      <inertia ixx="{_f(inertia[0, 0])}" iyy="{_f(inertia[1, 1])}" '
-        f'izz="{_f(inertia[2, 2])}" ixy="0" ixz="0" iyz="0"/>\n    </inertial>\n'
-    )
+    return inertial(m, p, np.diag(inertia), 9)
 
 
 def _contact(g: FrogGeometry) -> str:

@@ -66,6 +66,7 @@ from workbench.params.softdelta import (
     SoftDeltaGeometry,
 )
 from workbench.systems.qbmove_vsa import QbMoveVSA
+from workbench.urdf_text import inertial, number
 
 __all__ = [
     "ROBOTS",
@@ -105,17 +106,11 @@ Z_LIMITS = (-0.94, -0.2)
 
 def _f(x: float) -> str:
     """A number for the URDF: 12 significant digits (angles exact to 1e-12 rad), -0 as 0."""
-    s = f"{x:.12g}"
-    return "0" if s in ("-0", "0") else s
+    return number(x, 12)
 
 
 def _inertial(m: float, com: tuple[float, float, float], i: tuple[float, float, float]) -> str:
-    return (
-        f'    <inertial>\n      <origin xyz="{_f(com[0])} {_f(com[1])} {_f(com[2])}"/>\n'
-        f'      <mass value="{_f(m)}"/>\n'
-        f'      <inertia ixx="{_f(i[0])}" iyy="{_f(i[1])}" izz="{_f(i[2])}" '
-        'ixy="0" ixz="0" iyz="0"/>\n    </inertial>\n'
-    )
+    return inertial(m, com, i, 12)
 
 
 def arm_inertia(g: SoftDeltaGeometry) -> tuple[float, float, tuple[float, float, float]]:
