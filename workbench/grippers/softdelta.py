@@ -75,10 +75,13 @@ __all__ = [
     "SoftDeltaConfig",
     "SoftDeltaDiagram",
     "SoftDeltaHandles",
+    "SoftDeltaPorts",
     "add_softdelta",
+    "add_softdelta_actuation",
     "build_softdelta_diagram",
     "initial_state",
     "softdelta_urdf",
+    "wire_softdelta",
     "write_softdelta_urdf",
 ]
 
@@ -599,66 +602,122 @@ def _selector(plant: MultibodyPlant, joints: tuple[Joint, ...], with_v: bool) ->
     return sel
 
 
-def _add_rig(builder: DiagramBuilder, plant: MultibodyPlant, desired: object, rigid: bool) -> None:
-    """Export "rig_position" (3) and "rig_force" (3) and, for "rigid", "desired_state" (6).
+def _add_rig(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    delta: SoftDeltaHandles,
+    desired: object,
+    rigid: bool,
+) -> tuple[dict, OutputPort]:
+    """Inputs "rig_position" (3) and, for "rigid", "desired_state" (6); the "rig_force" output.
 
-    The instance's desired state is (q_d of the 6 actuators, v_d of the 6) in actuator order
-    (arms 0..2, rig 3..5): q_d[3:6] = rig_position, v_d[3:6] = 0; the arms' entries carry the
-    rigid robot's (q_d, v_d) or zeros (soft: those actuators have no PD gains).
+    The instance's desired state is (q_d, v_d) over its actuators in index order (arms, then
+    the rig): the rig's q_d = rig_position, v_d = 0; the arms' entries carry the rigid robot's
+    (q_d, v_d) or zeros (soft: those actuators have no PD gains).
     """
+    indices = plant.GetJointActuatorIndices(delta.model_instance)
+    n = len(indices)
+    slot = {int(plant.get_joint_actuator(i).joint().index()): k for k, i in enumerate(indices)}
+    arm_slots = [slot[int(j.index())] for j in delta.arm_joints]
+    rig_slots = [slot[int(j.index())] for j in delta.platform_joints]
     n_in = 9 if rigid else 3
-    gain = np.zeros((12, n_in))
+    gain = np.zeros((2 * n, n_in))
+    rig_col = 6 if rigid else 0
+    for k, s_ in enumerate(rig_slots):
+        gain[s_, rig_col + k] = 1.0
     if rigid:
-        gain[0:3, 0:3] = np.eye(3)  # q_d of the arms
-        gain[6:9, 3:6] = np.eye(3)  # v_d of the arms
-        gain[3:6, 6:9] = np.eye(3)  # rig position
-    else:
-        gain[3:6, 0:3] = np.eye(3)
+        for k, s_ in enumerate(arm_slots):
+            gain[s_, k] = 1.0  # q_d of the arms
+            gain[n + s_, 3 + k] = 1.0  # v_d of the arms
     mapper = builder.AddNamedSystem("rig_desired_state", MatrixGain(gain))
     builder.Connect(mapper.get_output_port(), desired)
     if rigid:
         mux = builder.AddNamedSystem("rig_mux", Multiplexer([6, 3]))
         builder.Connect(mux.get_output_port(), mapper.get_input_port())
-        builder.ExportInput(mux.get_input_port(0), "desired_state")
-        builder.ExportInput(mux.get_input_port(1), "rig_position")
+        inputs = {"desired_state": mux.get_input_port(0), "rig_position": mux.get_input_port(1)}
     else:
-        builder.ExportInput(mapper.get_input_port(), "rig_position")
-    force = builder.AddNamedSystem("rig_force_selector", MatrixGain(np.eye(6)[3:6]))
-    builder.Connect(plant.get_net_actuation_output_port(), force.get_input_port())
-    builder.ExportOutput(force.get_output_port(), "rig_force")
-
-
-def build_softdelta_diagram(
-    config: SoftDeltaConfig | None = None, meshcat: Meshcat | None = None
-) -> SoftDeltaDiagram:
-    """Build the SoftDelta ("soft") or Rigid Delta ("rigid") diagram (001 §III-B, §IV-A.2).
-
-    Soft: plant state -> selector -> QbMoveVSA.joint_state; QbMoveVSA.joint_torque -> plant
-    actuation (explicit spring; its stability number at 1 ms is ~0.13, see QbMoveVSA).
-    Rigid: PD JointActuators (Kp, Kd, effort limit motor_peak_torque), implicit under SAP.
-    """
-    config = SoftDeltaConfig() if config is None else config
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
-        builder,
+        inputs = {"rig_position": mapper.get_input_port()}
+    rows = _actuator_rows(plant, delta.platform_joints)
+    force = builder.AddNamedSystem(
+        "rig_force_selector", MatrixGain(np.eye(plant.num_actuators())[rows])
     )
-    delta = add_softdelta(plant, config)
+    builder.Connect(plant.get_net_actuation_output_port(), force.get_input_port())
+    return inputs, force.get_output_port()
+
+
+def add_softdelta_actuation(
+    plant: MultibodyPlant, delta: SoftDeltaHandles, config: SoftDeltaConfig
+) -> None:
+    """Before Finalize: the rigid robot's PD gains and effort limits on the arm actuators, and
+    the displacement rig's PD actuators on the platform coordinates (``displacement_rig``).
+
+    Drake allows PD and plain actuators in one model instance; the instance's desired state then
+    covers all of them (arms ignored if they have no gains), and the actuation input of a PD
+    actuator is a feedforward.
+    """
+    if plant.is_finalized():
+        raise ValueError("add_softdelta_actuation needs an unfinalized plant.")
     if config.robot == "rigid":
-        for a in map(plant.get_joint_actuator, plant.GetJointActuatorIndices()):
-            a.set_controller_gains(PdControllerGains(p=config.kp, d=config.kd))
-            a.set_effort_limit(config.motor_peak_torque)
+        for joint in delta.arm_joints:
+            (index,) = [  # (per-instance index lists exist only after Finalize)
+                i
+                for i in plant.GetJointActuatorIndices()
+                if plant.get_joint_actuator(i).joint().index() == joint.index()
+            ]
+            actuator = plant.get_joint_actuator(index)
+            actuator.set_controller_gains(PdControllerGains(p=config.kp, d=config.kd))
+            actuator.set_effort_limit(config.motor_peak_torque)
     if config.displacement_rig:
-        # Actuators after the arms' (indices 3..5). Drake allows PD and plain actuators in one
-        # model instance; the instance's desired state then covers all six (arms ignored if
-        # they have no gains), and the actuation input of a PD actuator is a feedforward.
         for joint in delta.platform_joints:
             rig = plant.AddJointActuator(f"{joint.name()}_rig", joint)
             rig.set_controller_gains(
                 PdControllerGains(p=config.rig_stiffness, d=config.rig_damping)
             )
-    plant.Finalize()
-    n_u = plant.num_actuators()  # 3, or 6 with the rig
+
+
+@dataclass(frozen=True)
+class SoftDeltaPorts:
+    """Ports of the SoftDelta systems in a builder (see :func:`wire_softdelta`).
+
+    Attributes:
+        inputs: name -> InputPort to connect or export ("equilibrium_preset" (soft) or
+            "desired_state" (rigid), "platform_force", "rig_position" with the rig).
+        outputs: name -> OutputPort ("joint_state", "platform_position", "joint_stiffness",
+            "joint_torque", "rig_force" with the rig).
+        vsa: the QbMoveVSA ("soft") or None.
+    """
+
+    inputs: dict
+    outputs: dict
+    vsa: QbMoveVSA | None
+
+
+def _actuator_rows(plant: MultibodyPlant, joints: tuple[Joint, ...]) -> list[int]:
+    """Actuation-vector indices of the actuators on ``joints`` (in that order)."""
+    by_joint = {}
+    for i in plant.GetJointActuatorIndices():
+        actuator = plant.get_joint_actuator(i)
+        by_joint.setdefault(int(actuator.joint().index()), actuator.input_start())
+    return [by_joint[int(j.index())] for j in joints]
+
+
+def wire_softdelta(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    delta: SoftDeltaHandles,
+    config: SoftDeltaConfig,
+    actuation_sources: list | None = None,
+) -> SoftDeltaPorts:
+    """After Finalize: the SoftDelta's systems around ``plant`` in ``builder``.
+
+    Soft: plant state -> selector -> QbMoveVSA.joint_state; QbMoveVSA.joint_torque -> the arm
+    rows of the plant's actuation input (explicit spring; stability number ~0.13 at 1 ms, see
+    QbMoveVSA). Rigid: PD JointActuators (set by :func:`add_softdelta_actuation`), implicit.
+    The plant's actuation input is driven here by a sum of the VSA torque and
+    ``actuation_sources`` [(OutputPort, rows)]: other devices' feedforward into their actuator
+    rows (zeros where nobody drives).
+    """
+    n_u = plant.num_actuators()
     state = plant.get_state_output_port()
     joint_sel = builder.AddNamedSystem(
         "joint_state_selector", MatrixGain(_selector(plant, delta.arm_joints, True))
@@ -673,8 +732,9 @@ def build_softdelta_diagram(
         PlatformForce(plant.GetBodyByName("platform", delta.model_instance).index()),
     )
     builder.Connect(force.get_output_port(), plant.get_applied_spatial_force_input_port())
-    builder.ExportInput(force.get_input_port(), "platform_force")
-
+    inputs = {"platform_force": force.get_input_port()}
+    arm_rows = _actuator_rows(plant, delta.arm_joints)
+    sources = list(actuation_sources or [])
     vsa = None
     if config.robot == "soft":
         vsa = builder.AddNamedSystem(
@@ -682,34 +742,71 @@ def build_softdelta_diagram(
             QbMoveVSA(config.qbmove, 3, config.time_step, equilibrium_preset_input=True),
         )
         builder.Connect(joint_sel.get_output_port(), vsa.get_joint_state_input_port())
-        pad = builder.AddNamedSystem("vsa_to_actuation", MatrixGain(np.eye(n_u, 3)))
-        builder.Connect(vsa.get_joint_torque_output_port(), pad.get_input_port())
-        builder.Connect(pad.get_output_port(), plant.get_actuation_input_port())
-        builder.ExportInput(vsa.get_command_input_port(), "equilibrium_preset")
+        sources.insert(0, (vsa.get_joint_torque_output_port(), arm_rows))
+        inputs["equilibrium_preset"] = vsa.get_command_input_port()
         torque = vsa.get_joint_torque_output_port()
         stiffness = vsa.get_joint_stiffness_output_port()
     else:
-        arm_effort = builder.AddNamedSystem("arm_effort", MatrixGain(np.eye(3, n_u)))
+        arm_effort = builder.AddNamedSystem("arm_effort", MatrixGain(np.eye(n_u)[arm_rows]))
         builder.Connect(plant.get_net_actuation_output_port(), arm_effort.get_input_port())
         torque = arm_effort.get_output_port()
         stiffness = builder.AddNamedSystem(
             "pd_stiffness", ConstantVectorSource(np.full(3, config.kp))
         ).get_output_port()
+    if sources:
+        sizes = [port.size() for port, _ in sources]
+        mux = builder.AddNamedSystem("actuation_sources", Multiplexer(sizes))
+        gain = np.zeros((n_u, sum(sizes)))
+        col = 0
+        for k, (port, rows) in enumerate(sources):
+            builder.Connect(port, mux.get_input_port(k))
+            for j, row in enumerate(rows):
+                gain[row, col + j] = 1.0
+            col += port.size()
+        pad = builder.AddNamedSystem("actuation", MatrixGain(gain))
+        builder.Connect(mux.get_output_port(), pad.get_input_port())
+        builder.Connect(pad.get_output_port(), plant.get_actuation_input_port())
     desired = plant.get_desired_state_input_port(delta.model_instance)
-    if config.displacement_rig:
-        _add_rig(builder, plant, desired, config.robot == "rigid")
-    elif config.robot == "rigid":
-        builder.ExportInput(desired, "desired_state")
     outputs = {
         "joint_state": joint_sel.get_output_port(),
         "platform_position": plat_sel.get_output_port(),
         "joint_stiffness": stiffness,
         "joint_torque": torque,
     }
-    for name, port in outputs.items():
+    if config.displacement_rig:
+        rig_inputs, rig_force = _add_rig(builder, plant, delta, desired, config.robot == "rigid")
+        inputs.update(rig_inputs)
+        outputs["rig_force"] = rig_force
+    elif config.robot == "rigid":
+        inputs["desired_state"] = desired
+    return SoftDeltaPorts(inputs=inputs, outputs=outputs, vsa=vsa)
+
+
+def build_softdelta_diagram(
+    config: SoftDeltaConfig | None = None, meshcat: Meshcat | None = None
+) -> SoftDeltaDiagram:
+    """Build the SoftDelta ("soft") or Rigid Delta ("rigid") diagram (001 §III-B, §IV-A.2):
+    :func:`add_softdelta`, :func:`add_softdelta_actuation`, Finalize, :func:`wire_softdelta`,
+    with every input and output of the ports exported under its name (+ "plant_state")."""
+    config = SoftDeltaConfig() if config is None else config
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
+        builder,
+    )
+    delta = add_softdelta(plant, config)
+    add_softdelta_actuation(plant, delta, config)
+    plant.Finalize()
+    ports = wire_softdelta(builder, plant, delta, config)
+    for name, port in ports.inputs.items():
+        builder.ExportInput(port, name)
+    for name, port in ports.outputs.items():
         builder.ExportOutput(port, name)
-    builder.ExportOutput(state, "plant_state")
-    logs = {name: LogVectorOutput(port, builder) for name, port in outputs.items()}
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    logs = {
+        name: LogVectorOutput(ports.outputs[name], builder)
+        for name in ("joint_state", "platform_position", "joint_torque", "joint_stiffness")
+    }
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
@@ -721,7 +818,7 @@ def build_softdelta_diagram(
         scene_graph=scene_graph,
         delta=delta,
         config=config,
-        vsa=vsa,
+        vsa=ports.vsa,
         joint_log=logs["joint_state"],
         platform_log=logs["platform_position"],
         torque_log=logs["joint_torque"],
