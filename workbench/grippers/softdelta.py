@@ -707,6 +707,7 @@ def wire_softdelta(
     delta: SoftDeltaHandles,
     config: SoftDeltaConfig,
     actuation_sources: list | None = None,
+    platform_force: bool = True,
 ) -> SoftDeltaPorts:
     """After Finalize: the SoftDelta's systems around ``plant`` in ``builder``.
 
@@ -715,7 +716,9 @@ def wire_softdelta(
     QbMoveVSA). Rigid: PD JointActuators (set by :func:`add_softdelta_actuation`), implicit.
     The plant's actuation input is driven here by a sum of the VSA torque and
     ``actuation_sources`` [(OutputPort, rows)]: other devices' feedforward into their actuator
-    rows (zeros where nobody drives).
+    rows (zeros where nobody drives). ``platform_force`` adds the "platform_force" input
+    (:class:`PlatformForce`, an abstract output evaluated every step: leave it out where no one
+    pushes the platform).
     """
     n_u = plant.num_actuators()
     state = plant.get_state_output_port()
@@ -727,12 +730,14 @@ def wire_softdelta(
         "platform_selector", MatrixGain(_selector(plant, delta.platform_joints, False))
     )
     builder.Connect(state, plat_sel.get_input_port())
-    force = builder.AddNamedSystem(
-        "platform_force",
-        PlatformForce(plant.GetBodyByName("platform", delta.model_instance).index()),
-    )
-    builder.Connect(force.get_output_port(), plant.get_applied_spatial_force_input_port())
-    inputs = {"platform_force": force.get_input_port()}
+    inputs = {}
+    if platform_force:
+        force = builder.AddNamedSystem(
+            "platform_force",
+            PlatformForce(plant.GetBodyByName("platform", delta.model_instance).index()),
+        )
+        builder.Connect(force.get_output_port(), plant.get_applied_spatial_force_input_port())
+        inputs["platform_force"] = force.get_input_port()
     arm_rows = _actuator_rows(plant, delta.arm_joints)
     sources = list(actuation_sources or [])
     vsa = None

@@ -35,6 +35,7 @@ beyond :mod:`workbench.params.domain` (bottom layer).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -164,8 +165,9 @@ class QbMoveParams:
 
     @property
     def max_preset(self) -> float:
-        """[rad] the preset whose unloaded stiffness is ``stiffness_max`` (device saturation)."""
-        return float(_preset_for_stiffness(np.asarray(self.stiffness_max), self))
+        """[rad] the preset whose unloaded stiffness is ``stiffness_max`` (device saturation);
+        a bisection, cached per parameter set (the dataclass is frozen and hashable)."""
+        return _max_preset(self)
 
     @property
     def max_preset_pretension(self) -> float:
@@ -180,6 +182,11 @@ class QbMoveParams:
         sum_i a_i sqrt(k_i^2 + tau_m^2) (since k cosh(asinh(t/k)) = sqrt(k^2 + t^2))."""
         t = self.motor_torque_limit
         return self.a1 * math.hypot(self.k1, t) + self.a2 * math.hypot(self.k2, t)
+
+
+@functools.lru_cache(maxsize=64)
+def _max_preset(params: QbMoveParams) -> float:
+    return float(_preset_for_stiffness(np.asarray(params.stiffness_max), params))
 
 
 def _arr(x: ArrayLike) -> np.ndarray:

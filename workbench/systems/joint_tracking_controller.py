@@ -22,14 +22,16 @@ import numpy as np
 from pydrake.systems.framework import (
     BasicVector,
     Context,
+    DiagramBuilder,
     DiscreteValues,
     InputPort,
     LeafSystem,
     OutputPort,
 )
+from pydrake.systems.primitives import MatrixGain, Multiplexer, TrajectorySource
 from pydrake.trajectories import Trajectory
 
-__all__ = ["JointTrackingController"]
+__all__ = ["JointTrackingController", "add_feedforward_pd"]
 
 
 def _gain(name: str, value: object, n: int, unit: str) -> np.ndarray:
@@ -161,3 +163,40 @@ class JointTrackingController(LeafSystem):
     def _calc_error(self, context: Context, output: BasicVector) -> None:
         e, de = self._error(context)
         output.SetFromVector(np.concatenate([e, de]))
+
+
+def add_feedforward_pd(
+    builder: DiagramBuilder,
+    reference: Trajectory,
+    feedforward: Trajectory,
+    kp: float | np.ndarray,
+    kd: float | np.ndarray,
+    name: str = "feedforward_pd",
+) -> tuple[InputPort, OutputPort]:
+    """The same law as :class:`JointTrackingController` with Ki = 0 and preset 0, from Drake
+    primitives (no Python per step; the ILC replay of 001 eq. 5 in long sweeps):
+
+        (u_i, 0) = u_ff,i(t) + Kp,i (q^_i - q_i) + Kd,i (dq^_i - dq_i)
+
+    Returns (the ``joint_state`` input (2n), the ``equilibrium_preset`` output (2n)) for the
+    caller to connect. Gains are validated as in the LeafSystem.
+    """
+    n = reference.rows()
+    if feedforward.rows() != n or reference.cols() != 1 or feedforward.cols() != 1:
+        raise ValueError(
+            f"reference ({reference.rows()} x {reference.cols()}) and feedforward "
+            f"({feedforward.rows()} x {feedforward.cols()}) must be column vectors of equal rows."
+        )
+    k_p, k_d = _gain("kp", kp, n, "rad/rad"), _gain("kd", kd, n, "rad s/rad")
+    ref = builder.AddNamedSystem(f"{name}_reference", TrajectorySource(reference, 1))
+    ff = builder.AddNamedSystem(f"{name}_feedforward", TrajectorySource(feedforward))
+    mux = builder.AddNamedSystem(f"{name}_mux", Multiplexer([n, 2 * n, 2 * n]))
+    k = np.hstack([np.diag(k_p), np.diag(k_d)])  # (n, 2n) on (q, dq)
+    rows = np.hstack([np.eye(n), k, -k])  # u = u_ff + K x^ - K x
+    gain = np.zeros((2 * n, 5 * n))
+    gain[0::2] = rows  # (u_i, preset 0) interleaved, the QbMoveVSA layout
+    law = builder.AddNamedSystem(name, MatrixGain(gain))
+    builder.Connect(ff.get_output_port(), mux.get_input_port(0))
+    builder.Connect(ref.get_output_port(), mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(), law.get_input_port())
+    return mux.get_input_port(2), law.get_output_port()

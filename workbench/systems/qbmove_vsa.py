@@ -204,39 +204,56 @@ class QbMoveVSA(LeafSystem):
         """(n, 2) [N m] k_i sinh(a_i (q - theta_i)), 001 §III-B eq. 1 (paper sign)."""
         return self._k * np.sinh(self._a * (q[:, None] - theta))
 
-    def _commanded(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
-        u = self._command_port.Eval(context).reshape(self._n, 2)
-        if not np.all(np.isfinite(u)):
-            raise ValueError(f"{self._command_port.get_name()} = {u.ravel()!r} must be finite.")
-        if self._eqp:
-            eq, pre = u[:, 0], u[:, 1]
-            if np.any(pre < 0.0):
-                raise ValueError(
-                    f"equilibrium_preset: preset = {pre!r} rad must be >= 0 (p = 0 is soft, "
-                    f"001 §IV-A; the device saturates p at {self._pmax:.4g} rad)."
-                )
-        else:
-            eq, pre = 0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 0] - u[:, 1])
-        clipped = np.clip(pre, -self._pmax, self._pmax)  # firmware preset saturation
-        target = np.stack([eq + clipped, eq - clipped], axis=1)
-        return target, np.abs(pre) > self._pmax
+    def _commanded(self, context: Context) -> tuple[list[float], list[float], list[bool]]:
+        """Commanded motor angles (c1, c2 per joint, flat lists) and the preset-saturation flag
+        per joint (scalar code: this runs every step, numpy's per-call cost dominates at n=3)."""
+        u = self._command_port.Eval(context).tolist()
+        n, pmax = self._n, self._pmax
+        c1, c2, sat = [0.0] * n, [0.0] * n, [False] * n
+        for j in range(n):
+            a, b = u[2 * j], u[2 * j + 1]
+            if not (math.isfinite(a) and math.isfinite(b)):
+                raise ValueError(f"{self._command_port.get_name()} = {u!r} must be finite.")
+            if self._eqp:
+                eq, pre = a, b
+                if pre < 0.0:
+                    raise ValueError(
+                        f"equilibrium_preset: preset = {pre!r} rad must be >= 0 (p = 0 is soft, "
+                        f"001 §IV-A; the device saturates p at {pmax:.4g} rad)."
+                    )
+            else:
+                eq, pre = 0.5 * (a + b), 0.5 * (a - b)
+            clipped = min(max(pre, -pmax), pmax)  # firmware preset saturation
+            c1[j], c2[j], sat[j] = eq + clipped, eq - clipped, abs(pre) > pmax
+        return c1, c2, sat
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        target, preset_sat = self._commanded(context)
-        q = self._q(context)
-        theta = self._theta(context)
-        step = (target - theta) * self._alpha
-        speed_sat = np.abs(step) > self._dmax
-        theta = theta + np.clip(step, -self._dmax, self._dmax)
-        # current limit: a motor cannot hold more than tau_m; it is back-driven (slips)
-        defl = q[:, None] - theta
-        torque_sat = np.abs(defl) > self._defl_max
-        theta = np.where(torque_sat, q[:, None] - np.sign(defl) * self._defl_max, theta)
-        tau = -self._branch(q, theta).sum(axis=1)
-        over = np.abs(tau) > self._p.output_torque_nominal
-        flags = np.column_stack([speed_sat, torque_sat, preset_sat, over]).astype(float)
-        discrete_state.get_mutable_vector(self._theta_index).SetFromVector(theta.ravel())
-        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(flags.ravel())
+        c1, c2, preset_sat = self._commanded(context)
+        q = self._state_port.Eval(context).tolist()
+        theta = context.get_discrete_state(self._theta_index).value().tolist()
+        alpha, dmax = self._alpha, self._dmax
+        k, a, dlim = self._k.tolist(), self._a.tolist(), self._defl_max.tolist()
+        nominal = self._p.output_torque_nominal
+        new_theta, flags = [0.0] * (2 * self._n), []
+        for j in range(self._n):
+            row_speed, row_torque, tau = [False, False], [False, False], 0.0
+            for i, c in enumerate((c1[j], c2[j])):
+                th = theta[2 * j + i]
+                step = (c - th) * alpha
+                row_speed[i] = abs(step) > dmax
+                th += min(max(step, -dmax), dmax)
+                # current limit: a motor cannot hold more than tau_m; it is back-driven (slips)
+                defl = q[j] - th
+                if abs(defl) > dlim[i]:
+                    row_torque[i] = True
+                    th = q[j] - math.copysign(dlim[i], defl)
+                new_theta[2 * j + i] = th
+                tau -= k[i] * math.sinh(a[i] * (q[j] - th))
+            flags += [*row_speed, *row_torque, preset_sat[j], abs(tau) > nominal]
+        discrete_state.get_mutable_vector(self._theta_index).SetFromVector(new_theta)
+        discrete_state.get_mutable_vector(self._flags_index).SetFromVector(
+            [float(f) for f in flags]
+        )
 
     def _calc_torque(self, context: Context, output: BasicVector) -> None:
         # 001 §III-B eq. 1, torque on the link (restoring, hence minus)
