@@ -8,8 +8,8 @@
   <link name="palm">
     <inertial>
       <origin xyz="0 0 -0.025"/>
-      <mass value="0.49375"/>
-      <inertia ixx="0.000300364583333" iyy="0.000300364583333" izz="0.000395" ixy="0" ixz="0" iyz="0"/>
+      <mass value="0.49275"/>
+      <inertia ixx="0.00029975625" iyy="0.00029975625" izz="0.0003942" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <visual name="housing_visual">
       <origin xyz="0 0 -0.025"/>

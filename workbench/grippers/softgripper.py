@@ -164,9 +164,11 @@ def spool_closing(
     s0 = params.winding_for(params.pre_closure)
     s1 = params.winding_for(target_angle)
     ramp = (s1 - s0) / (speed_fraction * params.max_winding_speed)
-    times = [t0, start, start + ramp, start + ramp + 1.0]
-    values = np.array([[s0, s0, s1, s1]])
-    return PiecewisePolynomial.FirstOrderHold(times, values)
+    if start > t0:
+        times, values = [t0, start, start + ramp, start + ramp + 1.0], [[s0, s0, s1, s1]]
+    else:  # closing from t0 on
+        times, values = [t0, t0 + ramp, t0 + ramp + 1.0], [[s0, s1, s1]]
+    return PiecewisePolynomial.FirstOrderHold(times, np.array(values))
 
 
 # ----------------------------------------------------------------------------------- diagram

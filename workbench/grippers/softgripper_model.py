@@ -124,7 +124,8 @@ def softgripper_urdf(params: SoftGripperParams | None = None) -> str:
     lengths = p.phalanges
     t, w = p.phalanx_thickness, p.phalanx_width
     moving_mass = [p.finger_mass * lk / p.finger_length for lk in lengths]
-    palm_mass = p.total_mass - p.finger_count * sum(moving_mass[1:])
+    spool_mass = 1e-3  # [kg] the spool body itself; the rotor inertia is reflected (actuator)
+    palm_mass = p.total_mass - p.finger_count * sum(moving_mass[1:]) - spool_mass
     h = p.housing_height
     out = [
         '<?xml version="1.0"?>\n',
@@ -208,7 +209,6 @@ def softgripper_urdf(params: SoftGripperParams | None = None) -> str:
                                        p.joint_damping))  # fmt: skip
             parent, origin, joint_rpy = link, np.array([0.0, 0.0, -lk]), (0.0, 0.0, 0.0)
     palm.append("  </link>\n")
-    spool_mass = 1e-3  # [kg] the spool body itself; the rotor inertia is reflected (actuator)
     spool = (
         '  <link name="spool">\n'
         + inertial(spool_mass, (0, 0, 0), (1e-8, 1e-8, 1e-8))

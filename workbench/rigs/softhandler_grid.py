@@ -52,13 +52,17 @@ from workbench.grippers.softhandler import (
 )
 from workbench.optimization.min_jerk import min_jerk_quintic
 from workbench.params.softdelta import GRASP_Q, LIFTED_Q
-from workbench.params.softhandler import TrialTiming
+from workbench.params.softhandler import SPHERES, TrialTiming
+from workbench.sweep import TrialSpec
 from workbench.systems.joint_tracking_controller import add_feedforward_pd
 
 __all__ = [
     "FT_BANDWIDTH",
     "ILC_ITERATIONS",
+    "QUICK_OFFSETS",
+    "QUICK_SPHERES",
     "GraspTrial",
+    "grid_specs",
     "grid_trial",
     "learned_feedforward",
     "run_grasp_trial",
@@ -167,11 +171,13 @@ def learned_feedforward(timing: TrialTiming, iterations: int = ILC_ITERATIONS):
 
 def _low_pass(signal: np.ndarray, period: float) -> np.ndarray:
     """First-order low-pass at FT_BANDWIDTH along axis 0, exact for a sample-and-hold input:
-    y_k = a y_k-1 + (1 - a) x_k, a = exp(-2 pi f_c h)."""
+    y_k = a y_k-1 + (1 - a) x_k, a = exp(-2 pi f_c h), started in steady state on x_0."""
     import scipy.signal
 
     a = math.exp(-2.0 * math.pi * FT_BANDWIDTH * period)
-    return scipy.signal.lfilter([1.0 - a], [1.0, -a], signal, axis=0)
+    b, den = [1.0 - a], [1.0, -a]
+    zi = scipy.signal.lfilter_zi(b, den)[:, None] * signal[:1]  # start at rest on sample 0
+    return scipy.signal.lfilter(b, den, signal, axis=0, zi=zi)[0]
 
 
 def _set_initial_state(handler: SoftHandlerDiagram, context, command: np.ndarray) -> None:
@@ -231,7 +237,8 @@ def run_grasp_trial(
     wall = _time.perf_counter() - t0
 
     ft = handler.ft_log.FindLog(context)
-    t_ft, force_raw = ft.sample_times(), ft.data().T
+    # the sample at t = 0 is taken before the first plant step (no reaction solved yet): drop it
+    t_ft, force_raw = ft.sample_times()[1:], ft.data().T[1:]
     tare = force_raw[(t_ft >= timing.settle - 0.02) & (t_ft <= timing.settle)].mean(axis=0)
     force = _low_pass(-(force_raw - tare), float(t_ft[1] - t_ft[0]))
     window = (t_ft >= timing.settle) & (t_ft <= timing.lift_start)
@@ -254,6 +261,31 @@ def run_grasp_trial(
         wall_time=wall,
         sim_time=timing.total,
     )
+
+
+#: [m] the 3 x 3 grid of the quick benchmark (centre and +-30 mm: the eq. 6 radius, 001 §IV-A.5)
+QUICK_OFFSETS = (-0.03, 0.0, 0.03)
+#: the quick benchmark's spheres: the two extremes
+QUICK_SPHERES = ("small-light", "big-heavy")
+
+
+def grid_specs(quick: bool = False) -> list[TrialSpec]:
+    """The benchmark's sweep: robot x sphere x 9 x 9 nodes (10 mm, 001 §IV-A.1), 972 trials;
+    ``quick``: 2 robots x :data:`QUICK_SPHERES` x the 3 x 3 :data:`QUICK_OFFSETS` (36)."""
+    if quick:
+        offsets, spheres = QUICK_OFFSETS, QUICK_SPHERES
+    else:
+        offsets, spheres = tuple(round(0.01 * k, 3) for k in range(-4, 5)), tuple(SPHERES)
+    return [
+        TrialSpec(
+            f"{robot}/{name}/{dx * 1e3:+03.0f}/{dy * 1e3:+03.0f}",
+            {"robot": robot, "sphere": name, "dx": float(dx), "dy": float(dy)},
+        )
+        for robot in ("soft", "rigid")
+        for name in spheres
+        for dy in offsets
+        for dx in offsets
+    ]
 
 
 def grid_trial(params: dict, seed: int) -> dict:
