@@ -36,13 +36,16 @@ import functools
 import math
 import time as _time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from workbench import atomic
 from workbench.grippers.softdelta import SoftDeltaConfig
 from workbench.grippers.softgripper import spool_closing
 from workbench.grippers.softhandler import (
@@ -55,6 +58,7 @@ from workbench.params.softdelta import GRASP_Q, LIFTED_Q
 from workbench.params.softhandler import SPHERES, TrialTiming
 from workbench.sweep import TrialSpec
 from workbench.systems.joint_tracking_controller import add_feedforward_pd
+from workbench.viewer import frame_camera
 
 __all__ = [
     "FT_BANDWIDTH",
@@ -195,18 +199,28 @@ def _set_initial_state(handler: SoftHandlerDiagram, context, command: np.ndarray
 
 
 def run_grasp_trial(
-    config: SoftHandlerConfig | None = None, timing: TrialTiming | None = None
+    config: SoftHandlerConfig | None = None,
+    timing: TrialTiming | None = None,
+    record_html: Path | str | None = None,
 ) -> GraspTrial:
-    """Simulate one trial of 001 §IV-A.3 (see the module docstring) and measure it.
+    """Simulate one trial of 001 §IV-A.3 (see the module docstring) and measure it. With
+    ``record_html`` (``*.html``) the trial is also recorded in Meshcat and written there as a
+    self-contained page (slower: visualisation is published every step).
 
     Raises:
-        ValueError: bad config (unknown robot or sphere, offset outside the grid).
+        ValueError: bad config (unknown robot or sphere, offset outside the grid), a record path
+            not ending in .html.
     """
     config = SoftHandlerConfig() if config is None else config
     timing = TrialTiming() if timing is None else timing
     if not config.with_object:
         raise ValueError("run_grasp_trial needs a cell with its sphere (with_object=True).")
-    handler = build_softhandler_diagram(config)
+    meshcat = None
+    if record_html is not None:
+        if Path(record_html).suffix.lower() != ".html":
+            raise ValueError(f"record_html = {record_html} must be a file ending in .html.")
+        meshcat = Meshcat(port=0)  # any free port: only the static page is kept
+    handler = build_softhandler_diagram(config, meshcat)
     reference = trial_reference(timing)
     builder = DiagramBuilder()
     cell = builder.AddSystem(handler.diagram)
@@ -232,9 +246,16 @@ def run_grasp_trial(
     _set_initial_state(handler, context, start_command)
     simulator = Simulator(diagram, context)
     simulator.Initialize()
+    if handler.visualizer is not None:
+        frame_camera(meshcat, handler.plant)
+        handler.visualizer.StartRecording()
     t0 = _time.perf_counter()
     simulator.AdvanceTo(timing.total)
     wall = _time.perf_counter() - t0
+    if handler.visualizer is not None:
+        handler.visualizer.StopRecording()
+        handler.visualizer.PublishRecording()
+        atomic.write_text(Path(record_html), meshcat.StaticHtml())
 
     ft = handler.ft_log.FindLog(context)
     # the sample at t = 0 is taken before the first plant step (no reaction solved yet): drop it
