@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 
 from workbench.analyses import main
-from workbench.grippers import softdelta_kinematics as kin
+from workbench.grippers.softhandler import SoftHandlerConfig
 from workbench.optimization.delta_stiffness import (
     PAYLOAD_MASS,
     cartesian_stiffness,
@@ -30,6 +30,7 @@ from workbench.rigs.softhandler_grid import (
     grid_specs,
     grid_trial,
     learned_feedforward,
+    run_grasp_trial,
 )
 from workbench.runs import Run
 
@@ -43,6 +44,7 @@ DESCRIPTION = "Grasp 6 spheres at 81 offsets with the soft and the rigid delta (
 ORDER = 50
 
 GAMMA_RADIUS = 0.030  # [m] 001 §IV-A.5: "a maximum displacement error of 30 mm"
+FIG9_OFFSET = (0.03, -0.03)  # [m] 001 Fig. 9: grid position [30, -30] mm
 
 
 def _soft_stiffness() -> np.ndarray:
@@ -220,7 +222,20 @@ def run(run: Run) -> None:
                 source="001 §IV-B, Fig. 10",
             )
         run.metric("P_n peak distance [mm]", summary.peak_distance * 1e3)
-    kin.forward(np.full(3, GRASP_Q))  # the grasp pose is reachable (sanity)
+    # Fig. 9: the big heavy sphere at (30, -30) mm, rigid vs soft, as Meshcat recordings
+    if not run.quick:
+        for robot in ("rigid", "soft"):
+            path = run.attachment_path(
+                f"fig9_{robot}.html",
+                f"001 Fig. 9: {robot} robot, big heavy sphere at (30, -30) mm (Meshcat)",
+            )
+            trial = run_grasp_trial(
+                SoftHandlerConfig(robot=robot, sphere="big-heavy", offset=FIG9_OFFSET),
+                record_html=path,
+            )
+            run.metric(f"Fig. 9 {robot}: success", bool(trial.success))
+    else:
+        run.note("Quick mode: the Fig. 9 Meshcat recordings are made by the full run only.")
 
 
 if __name__ == "__main__":
