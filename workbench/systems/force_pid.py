@@ -66,7 +66,8 @@ class ForcePid(LeafSystem):
 
     Args:
         reference: F_d(t) [N], n rows (a Drake trajectory; held at its end values outside).
-        feedforward: I_d [A], (n m) constant currents (the motor model of tau_d), finger-major.
+        feedforward: I_d [A], finger-major: (n m) constant currents, or a Trajectory with n m
+            rows (the motor model of tau_d(t) = J^T F_d(t), 003 Fig. 8).
         directions: w (n, m) correction directions (:func:`correction_directions`).
         gains: (Kp [A/N], Ki [A/(N s)], Kd [A s/N]), each >= 0.
         time_step: [s] controller period h > 0.
@@ -75,7 +76,7 @@ class ForcePid(LeafSystem):
     def __init__(
         self,
         reference: Trajectory,
-        feedforward: ArrayLike,
+        feedforward: ArrayLike | Trajectory,
         directions: ArrayLike,
         gains: tuple[float, float, float] = PAPER_GAINS,
         time_step: float = 1e-3,
@@ -85,9 +86,17 @@ class ForcePid(LeafSystem):
         n, m = w.shape
         if not isinstance(reference, Trajectory) or reference.rows() != n or reference.cols() != 1:
             raise ValueError(f"reference must be a Trajectory with {n} rows (one per finger).")
-        ff = np.asarray(feedforward, dtype=float).ravel()
-        if ff.shape != (n * m,) or not np.all(np.isfinite(ff)):
-            raise ValueError(f"feedforward must be {n * m} finite currents [A], got {ff!r}.")
+        if isinstance(feedforward, Trajectory):
+            if feedforward.rows() != n * m or feedforward.cols() != 1:
+                raise ValueError(f"feedforward must be a Trajectory with {n * m} rows [A].")
+            ff = feedforward
+        else:
+            values = np.asarray(feedforward, dtype=float).ravel()
+            if values.shape != (n * m,) or not np.all(np.isfinite(values)):
+                raise ValueError(
+                    f"feedforward must be {n * m} finite currents [A], got {values!r}."
+                )
+            ff = values
         if not np.all(np.isfinite(w)) or np.any(np.abs(w) > 1.0 + 1e-12):
             raise ValueError(f"directions must be finite with |w| <= 1, got {w!r}.")
         g = tuple(float(x) for x in gains)
@@ -142,7 +151,10 @@ class ForcePid(LeafSystem):
 
     def _calc_command(self, context: Context, output: BasicVector) -> None:
         c = self._correction(context)
-        output.SetFromVector(self._ff + (self._w * c[:, None]).ravel())
+        ff = self._ff
+        if isinstance(ff, Trajectory):
+            ff = ff.value(context.get_time())[:, 0]
+        output.SetFromVector(ff + (self._w * c[:, None]).ravel())
 
     def _calc_error(self, context: Context, output: BasicVector) -> None:
         output.SetFromVector(self._e(context))
