@@ -71,6 +71,12 @@ class WeightCalibration:
     used: np.ndarray
 
 
+def _readonly_bool(values: np.ndarray) -> np.ndarray:
+    out = np.array(values, dtype=bool)
+    out.setflags(write=False)
+    return out
+
+
 def _sensor_run(
     force_samples: np.ndarray, period: float, params: FlexiForceParams, seed: int
 ) -> np.ndarray:
@@ -130,7 +136,7 @@ def weight_calibration(
         voltage=readonly(voltage),
         coefficients=(float(coef[0]), float(coef[1]), float(coef[2])),
         residual_rms=float(np.sqrt(np.mean(residual**2))),
-        used=readonly(used),
+        used=_readonly_bool(used),
     )
 
 

@@ -73,7 +73,7 @@ class ForceTracking:
         controller's F (sensor + eq. 4 inverse). current: [A] (N, 9) motor currents.
         joint_angles: [rad] (N, 9).
         feedforward: [A] (9,) I_d. with_network: whether I_d came from the network.
-        rise_time: [s] 10 -> 90 % of F_d (mean over fingers; NaN if never reached).
+        rise_time: [s] 10 -> 90 % of F_d (mean over fingers; NaN if a finger never reaches it).
         steady_state_error: [N] mean of F - F_d over the last second (mean over fingers).
         rms_error: [N] RMS of F - F_d from the rise to the end. measured_rms_error: the same
         from the sensor's reading. wall_time: [s].
@@ -220,7 +220,8 @@ def run_force_tracking(
     measured = meas_log.FindLog(context).data().T
     current = cur_log.FindLog(context).data().T
     joint_angles = q_log.FindLog(context).data()[: 3 * n].T
-    rise = np.nanmean([_rise_time(t, force[:, i], reference) for i in range(n)])
+    rises = np.array([_rise_time(t, force[:, i], reference) for i in range(n)])
+    rise = float(rises.mean()) if np.all(np.isfinite(rises)) else math.nan  # NaN: not reached
     last = t >= duration - 1.0
     rise_end = STEP_TIME + (rise if math.isfinite(rise) else 0.0)
     window = t >= rise_end
