@@ -32,6 +32,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from workbench.arrays import readonly
 from workbench.grippers import haptic_hand_kinematics as kin
 from workbench.grippers.haptic_hand import (
+    BOTTLE_STIFFNESS,
     add_bottle,
     add_haptic_hand,
     only_pads_touch_the_bottle,
@@ -130,8 +131,11 @@ def run_force_tracking(
     params: HapticHandParams | None = None,
     sensor: FlexiForceParams | None = None,
     motor: DynamixelXL330Params | None = None,
+    bottle_stiffness: float = BOTTLE_STIFFNESS,
 ) -> ForceTracking:
     """Squeeze the bottle with all three fingers to ``reference`` [N] (003 §IV: 3.6 N, 4 N).
+    ``bottle_stiffness`` [N/m] per wall panel (2000 N/m: the compliant bottle; larger: a stiff
+    object).
 
     Raises:
         ValueError: reference outside (dead zone, sensor full scale), duration <= STEP_TIME + 1.
@@ -154,7 +158,7 @@ def run_force_tracking(
         MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder
     )
     hand = add_haptic_hand(plant, p)
-    bottle = add_bottle(plant, p)
+    bottle = add_bottle(plant, p, stiffness=bottle_stiffness)
     plant.Finalize()
     only_pads_touch_the_bottle(scene_graph, plant, hand, bottle)
     rest = builder.AddSystem(
