@@ -179,7 +179,11 @@ def run_force_tracking(
     ff_t = PiecewisePolynomial.ZeroOrderHold(
         [0.0, STEP_TIME, duration], np.column_stack([np.zeros(ff.size), ff, ff])
     )
-    pid = builder.AddSystem(ForcePid(ref, ff_t, correction_directions(taus), gains, time_step))
+    # the PID runs at the sensor's rate (the ROS loop of 003 §II-C gets a new reading per
+    # Arduino sample): a 1 ms derivative of a 100 Hz staircase would be a train of spikes
+    pid = builder.AddSystem(
+        ForcePid(ref, ff_t, correction_directions(taus), gains, sp.sample_period)
+    )
     builder.Connect(reading.get_force_output_port(), pid.get_measured_force_input_port())
     pose = np.tile(EXPERIMENT_POSE, n)
     interface = builder.AddSystem(

@@ -63,9 +63,11 @@ class GoalCurrentInterface(LeafSystem):
             raise ValueError(f"hold_current = {hold_current!r} A must be finite and >= 0.")
         mask = np.zeros(n, dtype=bool)
         for j in hold:
-            if not (isinstance(j, int) and 0 <= j < n):
+            if isinstance(j, (bool, np.bool_)) or not (
+                isinstance(j, (int, np.integer)) and 0 <= j < n
+            ):
                 raise ValueError(f"hold index {j!r} is not a joint in 0..{n - 1}.")
-            mask[j] = True
+            mask[int(j)] = True
         self._q, self._offset, self._hold, self._i_hold = (
             q,
             float(offset),

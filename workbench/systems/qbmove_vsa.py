@@ -104,6 +104,8 @@ class QbMoveVSA(LeafSystem):
         self._eqp = bool(equilibrium_preset_input)
         self._k = np.array([params.k1, params.k2])
         self._a = np.array([params.a1, params.a2])
+        self._k_list = (float(params.k1), float(params.k2))
+        self._a_list = (float(params.a1), float(params.a2))
         self._alpha = 1.0 - math.exp(-h / params.motor_time_constant)  # exact first-order step
         self._dmax = params.motor_speed_limit * h  # [rad] per step
         self._pmax = params.max_preset
@@ -256,8 +258,18 @@ class QbMoveVSA(LeafSystem):
         )
 
     def _calc_torque(self, context: Context, output: BasicVector) -> None:
-        # 001 §III-B eq. 1, torque on the link (restoring, hence minus)
-        output.SetFromVector(-self._branch(self._q(context), self._theta(context)).sum(axis=1))
+        # 001 §III-B eq. 1, torque on the link (restoring, hence minus); scalar code: this is
+        # evaluated every plant step
+        q = self._state_port.Eval(context).tolist()
+        theta = context.get_discrete_state(self._theta_index).value().tolist()
+        (k1, k2), (a1, a2) = self._k_list, self._a_list
+        output.SetFromVector(
+            [
+                -(k1 * math.sinh(a1 * (q[j] - theta[2 * j]))
+                  + k2 * math.sinh(a2 * (q[j] - theta[2 * j + 1])))
+                for j in range(self._n)
+            ]
+        )  # fmt: skip
 
     def _calc_stiffness(self, context: Context, output: BasicVector) -> None:
         q, theta = self._q(context), self._theta(context)
