@@ -86,8 +86,15 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument(
         "--duration",
         type=float,
-        default=2.0,
-        help="[s] simulated time recorded with --record (default 2)",
+        default=None,
+        help="[s] simulated time recorded with --record (default 2; bcl13: the whole recording)",
+    )
+    view.add_argument(
+        "--recording",
+        type=Path,
+        metavar="FILE.csv",
+        default=None,
+        help="bcl13: a hand-tracking recording to play with --record (default: a demo gesture)",
     )
 
     bench = sub.add_parser("bench", help="run benchmarks/, write JSON, print a table")
@@ -191,9 +198,11 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_view(args: argparse.Namespace) -> int:
     from workbench.viewer import view_device
 
-    if args.duration <= 0:
+    if args.duration is not None and args.duration <= 0:
         raise ValueError(f"--duration {args.duration} s must be > 0.")
-    written = view_device(args.device, record=args.record, duration=args.duration)
+    written = view_device(
+        args.device, record=args.record, duration=args.duration, recording=args.recording
+    )
     if written is not None:
         print(f"recorded {args.device} to {written}")
     return 0

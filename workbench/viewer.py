@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import importlib
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +27,14 @@ from workbench.models import add_scene, device_scene
 __all__ = ["view_device"]
 
 
+#: Devices whose ``--record`` plays their input pipeline instead of a passive simulation:
+#: device -> "module:function" with signature
+#: ``f(meshcat, *, duration, recording) -> None`` (recording: a CSV path or None for the
+#: device's demo). The function builds its diagram into ``meshcat`` and records the animation.
+PIPELINE_RECORDERS = {"bcl13": "workbench.rigs.bcl13_teleop:record_pipeline"}
+
+#: [s] simulated time of a passive recording when no duration is given.
+DEFAULT_RECORD_DURATION = 2.0
 _STOP_BUTTON = "Stop"
 _POLL_PERIOD = 1 / 32  # [s] slider polling period of the live loop
 
@@ -84,28 +94,40 @@ def view_device(
     device: str,
     *,
     record: Path | None = None,
-    duration: float = 2.0,
+    duration: float | None = None,
     root: Path | None = None,
     meshcat: Meshcat | None = None,
     timeout: float | None = None,
+    recording: Path | None = None,
 ) -> Path | None:
     """Show ``device`` in Meshcat.
 
     Live (``record`` is None): joint sliders for every joint; blocks until Ctrl-C, the
     Meshcat "Stop" button or ``timeout`` [s] (None: no limit), returns None. Record: simulate
-    ``duration`` [s] and write the animation as a self-contained HTML page to ``record``
-    (``*.html``), returning its path.
+    ``duration`` [s] (None: 2 s; for a pipeline device the whole recording) and write the
+    animation as a self-contained HTML page to ``record`` (``*.html``), returning its path.
+    Devices in PIPELINE_RECORDERS (bcl13) record their whole input pipeline playing
+    ``recording`` (a hand-tracking CSV; None: the device's demo).
 
     Raises:
         ValueError: unknown device (lists available ones and close matches), a ``record``
-            path not ending in .html, or a non-positive ``duration``.
+            path not ending in .html, a non-positive ``duration``, or ``recording`` given for a
+            device without an input pipeline or without ``record``.
     """
     scene = device_scene(device, root)
+    if recording is not None:
+        if device not in PIPELINE_RECORDERS:
+            raise ValueError(
+                f"--recording is for devices driven by an input recording "
+                f"({', '.join(sorted(PIPELINE_RECORDERS))}), not {device!r}."
+            )
+        if record is None:
+            raise ValueError("--recording needs --record FILE.html (the playback is recorded).")
     if record is not None:
         record = Path(record)
         if record.suffix.lower() != ".html":
             raise ValueError(f"record = {record} must be a file ending in .html.")
-        if not (math.isfinite(duration) and duration > 0):
+        if duration is not None and not (math.isfinite(duration) and duration > 0):
             raise ValueError(
                 f"duration = {duration!r} s is invalid; expected a finite value > 0 s."
             )
@@ -113,7 +135,12 @@ def view_device(
     if meshcat is None:
         meshcat = Meshcat() if record is not None else StartMeshcat()
     try:
-        return _show(device, scene, meshcat, record, duration, root, timeout)
+        if record is not None and device in PIPELINE_RECORDERS:
+            _pipeline_recorder(device)(meshcat, duration=duration, recording=recording)
+            atomic.write_text(record, meshcat.StaticHtml())
+            return record
+        passive = DEFAULT_RECORD_DURATION if duration is None else duration
+        return _show(device, scene, meshcat, record, passive, root, timeout)
     finally:
         meshcat.DeleteAddedControls()
         if own_meshcat:
@@ -121,6 +148,11 @@ def view_device(
             # so the port is free when this returns.
             del meshcat
             gc.collect()
+
+
+def _pipeline_recorder(device: str) -> Callable[..., None]:
+    module, function = PIPELINE_RECORDERS[device].split(":")
+    return getattr(importlib.import_module(module), function)
 
 
 def _show(

@@ -1,8 +1,9 @@
 """Test objects: simple, documented stand-ins for the papers' household objects.
 
-An object is a primitive (sphere, cylinder, box or triangular prism) with a mass, a friction
-coefficient, an optional compliance (a soft object in series with the gripper) and an optional
-crush force (fragile objects). Sizes are SI; each stand-in says where its numbers come from.
+An object is a primitive (sphere, cylinder, box, triangular prism or ellipsoid) with a mass, a
+friction coefficient, an optional compliance (a soft object in series with the gripper) and an
+optional crush force (fragile objects). Sizes are SI; each stand-in says where its numbers come
+from.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-SHAPES = ("sphere", "cylinder", "box", "prism")
+SHAPES = ("sphere", "cylinder", "box", "prism", "ellipsoid")
 
 
 @dataclass(frozen=True)
@@ -20,7 +21,8 @@ class ObjectSpec:
     Attributes:
         name: identifier (snake_case).
         shape: "sphere" (size = (diameter,)), "cylinder" (diameter, height), "box" (x, y, z
-            edge lengths) or "prism" (triangle side, height; an equilateral prism, axis z).
+            edge lengths), "prism" (triangle side, height; an equilateral prism, axis z) or
+            "ellipsoid" (x, y, z diameters).
         size: [m] dimensions as above.
         mass: [kg].
         friction: [-] Coulomb coefficient against the gripper (static = dynamic).
@@ -45,7 +47,7 @@ class ObjectSpec:
             raise ValueError(
                 f"ObjectSpec {self.name!r}: shape {self.shape!r} is not one of {SHAPES}."
             )
-        expected = {"sphere": 1, "cylinder": 2, "box": 3, "prism": 2}[self.shape]
+        expected = {"sphere": 1, "cylinder": 2, "box": 3, "prism": 2, "ellipsoid": 3}[self.shape]
         if len(self.size) != expected or not all(
             math.isfinite(s) and 0 < s <= 1.0 for s in self.size
         ):
@@ -70,7 +72,7 @@ class ObjectSpec:
         """[m] the width a top-down radial grasp closes on (diameter, or the smaller side)."""
         if self.shape in ("sphere", "cylinder"):
             return self.size[0]
-        if self.shape == "box":
+        if self.shape in ("box", "ellipsoid"):
             return min(self.size[0], self.size[1])
         return self.size[0] * math.sqrt(3) / 2  # prism: height of the triangle
 
