@@ -105,12 +105,13 @@ def test_waiting_ignores_motion_and_short_thumbs_up() -> None:
 
 
 def test_thumbs_up_held_starts_then_release_then_tracking() -> None:
-    s = Script().add(HALF, 10).add(THUMBS_UP, HOLD + 3).drop(3).add(HALF, 5)
+    s = Script().add(HALF, 10).add(THUMBS_UP, HOLD + 3).drop(3).add(HALF, 4).add(FLAT, 5)
     m = s.modes()
     k0 = 10  # first thumbs-up frame, t0 = 0.2 s; RELEASE at t0 + 0.5 s
     assert np.all(m[: k0 + HOLD] == WAITING)
-    assert np.all(m[k0 + HOLD : k0 + HOLD + 6] == RELEASE)  # 3 thumbs-up frames, 3 dropouts
-    assert np.all(m[k0 + HOLD + 6 :] == TRACKING)  # from the first valid non-thumbs-up frame
+    # 3 thumbs-up frames, 3 dropouts, 4 half-open frames (curl 0.4: not released yet)
+    assert np.all(m[k0 + HOLD : k0 + HOLD + 10] == RELEASE)
+    assert np.all(m[k0 + HOLD + 10 :] == TRACKING)  # from the first open-hand frame
 
 
 def test_fist_enters_and_leaves_with_hysteresis() -> None:

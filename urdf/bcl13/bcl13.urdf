@@ -30,17 +30,17 @@
   </link>
   <link name="thumb_base">
     <inertial>
-      <origin xyz="0 0.01 0"/>
+      <origin xyz="0 0 0.01"/>
       <mass value="0.01"/>
-      <inertia ixx="1.58333333333e-06" iyy="5e-07" izz="1.58333333333e-06" ixy="0" ixz="0" iyz="0"/>
+      <inertia ixx="1.58333333333e-06" iyy="1.58333333333e-06" izz="5e-07" ixy="0" ixz="0" iyz="0"/>
     </inertial>
     <visual name="thumb_base_visual">
-      <origin xyz="0 0.01 0" rpy="-1.57079632679 0 0"/>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
       <geometry><capsule radius="0.01" length="0.02"/></geometry>
       <material name="silicone"/>
     </visual>
     <collision name="thumb_base_collision">
-      <origin xyz="0 0.01 0" rpy="-1.57079632679 0 0"/>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
       <geometry><capsule radius="0.01" length="0.02"/></geometry>
       <drake:proximity_properties>
         <drake:point_contact_stiffness value="2000"/>
@@ -50,14 +50,14 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-13: palm thumb opposition; kappa = 2.036e-06 m^3, k = 0.25 N m/rad -->
+  <!-- B-13: palm thumb opposition; kappa = 4.887e-06 m^3, k = 0.35 N m/rad -->
   <joint name="B13_thumb_opposition" type="revolute">
     <parent link="palm"/>
     <child link="thumb_base"/>
-    <origin xyz="0.015 0.036 0.03"/>
-    <axis xyz="0 0 -1"/>
-    <limit lower="0" upper="1.2217304764" effort="0.305432619099" velocity="20"/>
-    <dynamics damping="0.0125"/>
+    <origin xyz="0 0.048 0.03"/>
+    <axis xyz="-0.577350269190 0.577350269190 -0.577350269190"/>
+    <limit lower="0" upper="2.09439510239" effort="0.733038285838" velocity="20"/>
+    <dynamics damping="0.0175"/>
   </joint>
   <link name="thumb_link1">
     <inertial>
@@ -85,8 +85,8 @@
   <joint name="B1_thumb_cmc" type="revolute">
     <parent link="thumb_base"/>
     <child link="thumb_link1"/>
-    <origin xyz="0 0.02 0"/>
-    <axis xyz="0 1 0"/>
+    <origin xyz="0 0 0.02"/>
+    <axis xyz="0.894427191000 0.447213595500 0"/>
     <limit lower="0" upper="0.872664625997" effort="0.392699081699" velocity="20"/>
     <dynamics damping="0.0225"/>
   </joint>
@@ -117,7 +117,7 @@
     <parent link="thumb_link1"/>
     <child link="thumb_link2"/>
     <origin xyz="0 0 0.048"/>
-    <axis xyz="0 1 0"/>
+    <axis xyz="0.894427191000 0.447213595500 0"/>
     <limit lower="0" upper="1.0471975512" effort="0.230383461263" velocity="20"/>
     <dynamics damping="0.011"/>
   </joint>
@@ -148,7 +148,7 @@
     <parent link="thumb_link2"/>
     <child link="thumb_link3"/>
     <origin xyz="0 0 0.037"/>
-    <axis xyz="0 1 0"/>
+    <axis xyz="0.894427191000 0.447213595500 0"/>
     <limit lower="0" upper="1.3962634016" effort="0.0558505360638" velocity="20"/>
     <dynamics damping="0.002"/>
   </joint>

@@ -18,9 +18,10 @@ times (one vector system each):
 Grasp scene (002 Fig. 10, 11): the hand is held with its palm vertical, facing +x of the world,
 the thumb side up (P y = W z) and the fingers pointing along -y of the world (P z = -W y), so a
 vertical object in front of the palm is wrapped by fingers curling in horizontal planes and its
-weight acts along the bending axes. The object stands on a support table that can be lowered
-away (``table_drop_time``): the object is then held by the hand alone (the lift by the 6-axis
-manipulator of 002 §III-B, with the hand still).
+weight acts along the bending axes. The object is handed over (002 Fig. 10b: "a mango was sent
+to the grasping region"): the operator's hand, a compliant 6-DOF spring carrying its weight
+(HANDOVER_STIFFNESS), holds it in the grasp region until ``release_time``; then only the hand
+holds it.
 """
 
 from __future__ import annotations
@@ -51,10 +52,8 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import (
     Body,
-    FixedOffsetFrame,
     ModelInstanceIndex,
     PdControllerGains,
-    PrismaticJoint,
     QuaternionFloatingJoint,
     SpatialInertia,
     UnitInertia,
@@ -65,10 +64,8 @@ from pydrake.systems.primitives import (
     Demultiplexer,
     LogVectorOutput,
     MatrixGain,
-    TrajectorySource,
     VectorLogSink,
 )
-from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.grippers.bcl13_model import actuator_names, bcl13_urdf, joint_names
 from workbench.grippers.hand_mapping import JointMapping
@@ -80,8 +77,10 @@ from workbench.params.pneumatics import (
     PressureControllerParams,
     PressureSensorParams,
     SolenoidValve,
+    iso6358_mass_flow,
 )
 from workbench.systems.bcl13_supervisor import FIST, TRACKING, HandTrackingSupervisor
+from workbench.systems.handover_spring import HandoverSpring
 from workbench.systems.joint_pressure_reference import JointPressureReference
 from workbench.systems.kalman_filter import ConstantVelocityKalmanFilter
 from workbench.systems.pneumatic_chamber import PneumaticChambers
@@ -102,9 +101,9 @@ __all__ = [
     "TrackingStream",
     "add_bcl13",
     "add_object",
-    "add_support_table",
     "build_bcl13_diagram",
     "grasp_object_pose",
+    "saturation_limit",
 ]
 
 BCL13_URL = "package://workbench_models/bcl13/bcl13.urdf"
@@ -118,15 +117,13 @@ R_WP_GRASP = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1
 #: [m] p_WP of the grasp scene (the wrist 0.25 m above the floor plane z = 0).
 GRASP_HAND_POSITION = (0.0, 0.0, 0.25)
 
-#: [m] support table: half-size (x, y) and thickness (ASSUMPTION: a small stand).
-TABLE_HALF_SIZE = (0.06, 0.06)
-TABLE_THICKNESS = 0.01
-#: [kg] table mass; [N/m], [N s/m] its lift's PD gains (a stiff position-controlled stage).
-TABLE_MASS = 0.5
-TABLE_STIFFNESS = 2e4
-TABLE_DAMPING = 400.0
 #: [m] gap between the palm's front face and the object (ASSUMPTION: hand placed by the user).
-PALM_GAP = 0.004
+PALM_GAP = 0.002
+#: [m] how far out along the palm normal a handed-over object starts (approach_times).
+APPROACH_OFFSET = 0.12
+#: [N/m] the operator's hold of a handed-over object (ASSUMPTION: a relaxed human hand holding
+#: an object still, 1-2 kN/m; critically damped; explicit: sqrt(k/m) h = 0.05 at 0.7 kg, 1 ms).
+HANDOVER_STIFFNESS = 1500.0
 #: [s/m], [N/m] object contact dissipation and default point stiffness (rigid object).
 OBJECT_DISSIPATION = 10.0
 OBJECT_STIFFNESS = 1e4
@@ -212,20 +209,45 @@ def _shape(obj: ObjectSpec) -> tuple[object, UnitInertia]:
 
 
 def grasp_object_pose(
-    obj: ObjectSpec, params: BCL13Params | None = None, X_WP: RigidTransform | None = None
+    obj: ObjectSpec,
+    params: BCL13Params | None = None,
+    X_WP: RigidTransform | None = None,
+    along: float | None = None,
+    gap: float = PALM_GAP,
 ) -> RigidTransform:
-    """X_WO: ``obj`` upright in front of the palm, centred on the middle finger's proximal
-    phalanx (z_P = palm length + half the proximal link), PALM_GAP from the palm's face.
+    """X_WO: ``obj`` upright in front of the palm, ``gap`` [m] from the palm's face, its centre
+    ``along`` [m] from the wrist along z_P.
+
+    Default ``along``: the power-grasp seat (ASSUMPTION, the geometry of the fist estimate in
+    :mod:`workbench.params.bcl13`): the middle finger's proximal phalanx, flexed by theta, is
+    tangent to the object (radius R, finger radius r) at its midpoint. In the finger plane
+    (x_P, z_P), with the finger base at (0, L) and the phalanx of length l along
+    (sin theta, cos theta), the centre lies at the midpoint plus (R + r) along the inward
+    normal (cos theta, -sin theta):
+
+        x_c = (l/2) sin theta + (R + r) cos theta,
+        z_c = L + (l/2) cos theta - (R + r) sin theta,
+
+    and x_c is fixed by the palm (t/2 + gap + R). The larger root theta (the more wrapped
+    finger) is used; if x_c exceeds the reach sqrt((l/2)^2 + (R + r)^2), theta =
+    atan2(l/2, R + r) (the closest the phalanx comes).
 
     With the grasp hand pose the object's z axis is vertical (W z = P y).
     """
     p = BCL13Params() if params is None else params
     X = RigidTransform(R_WP_GRASP, GRASP_HAND_POSITION) if X_WP is None else X_WP
     half_depth = obj.grasp_width / 2  # along x_P (the palm normal)
-    middle_proximal = p.link_length[6]  # B-7, the middle finger's proximal link
-    p_PO = np.array(
-        [p.palm_thickness / 2 + PALM_GAP + half_depth, 0.0, p.palm_length + 0.5 * middle_proximal]
-    )
+    x_c = p.palm_thickness / 2 + gap + half_depth
+    if along is None:
+        half_l = p.link_length[6] / 2  # B-7, the middle finger's proximal phalanx
+        arm = half_depth + p.link_radius[6]
+        reach = math.hypot(half_l, arm)
+        phase = math.atan2(half_l, arm)  # x_c = reach cos(theta - phase)
+        theta = phase + math.acos(min(x_c / reach, 1.0))
+        z_c = p.palm_length + half_l * math.cos(theta) - arm * math.sin(theta)
+    else:
+        z_c = float(along)
+    p_PO = np.array([x_c, 0.0, z_c])
     # O's z along W z (= P y); O's x along the palm normal.
     R_PO = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]))
     return X @ RigidTransform(R_PO, p_PO)
@@ -256,40 +278,6 @@ def add_object(
     return instance, body
 
 
-def add_support_table(
-    plant: MultibodyPlant, top_center_W: np.ndarray, friction: float = 0.5
-) -> tuple[ModelInstanceIndex, PrismaticJoint]:
-    """A table whose top face is centred at ``top_center_W`` [m], on a vertical prismatic
-    joint (q = 0 there, q < 0 lowers it) held by a PD actuator (TABLE_STIFFNESS,
-    TABLE_DAMPING); drive its desired state to lower it away from the object."""
-    instance = plant.AddModelInstance("support_table")
-    hx, hy = TABLE_HALF_SIZE
-    box = Box(2 * hx, 2 * hy, TABLE_THICKNESS)
-    body = plant.AddRigidBody(
-        "support_table", instance, SpatialInertia.SolidBoxWithMass(TABLE_MASS, *box.size())
-    )
-    centre = np.asarray(top_center_W, dtype=float) - np.array([0, 0, TABLE_THICKNESS / 2])
-    frame = plant.AddFrame(
-        FixedOffsetFrame("support_table_rest", plant.world_frame(), RigidTransform(centre))
-    )
-    joint = plant.AddJoint(
-        PrismaticJoint("support_table_lift", frame, body.body_frame(), [0.0, 0.0, 1.0])
-    )
-    actuator = plant.AddJointActuator("support_table_lift", joint)
-    actuator.set_controller_gains(PdControllerGains(p=TABLE_STIFFNESS, d=TABLE_DAMPING))
-    props = ProximityProperties()
-    AddContactMaterial(
-        dissipation=OBJECT_DISSIPATION,
-        point_stiffness=OBJECT_STIFFNESS,
-        friction=CoulombFriction(friction, friction),
-        properties=props,
-    )
-    plant.RegisterCollisionGeometry(body, RigidTransform(), box, "support_table", props)
-    plant.RegisterVisualGeometry(body, RigidTransform(), box, "support_table_visual",
-                                 np.array([0.55, 0.45, 0.35, 1.0]))  # fmt: skip
-    return instance, joint
-
-
 class TrackingStream(Protocol):
     """A hand-tracking recording (e.g. :class:`workbench.rigs.leap_recording.LeapRecording`):
     time (N,) [s], hand_count (N,), confidence (N, 2) and angles (N, 20) [rad], Leap order."""
@@ -312,12 +300,18 @@ class BCL13Config:
         params: the hand.
         time_step: [s] plant (SAP) step; the chambers and the controller run at their own
             periods (PressureControllerParams, PneumaticChambers).
-        grasp_object: an object to grasp in front of the palm (None: free air).
-        table_drop_time: [s] when the support table starts lowering (None: it stays).
-        table_drop: [m] how far it lowers, in TABLE_DROP_DURATION.
+        grasp_object: an object to grasp in front of the palm (None: free air), held by the
+            operator's hand (:class:`~workbench.systems.handover_spring.HandoverSpring`)
+            until ``release_time``.
+        release_time: [s] when the operator lets the object go (None: never).
+        approach_times: [s] (t0, t1): the operator brings the object in from APPROACH_OFFSET
+            out along the palm normal between t0 and t1 (None: it starts in place).
+        object_along: [m] z_P of the object's centre (None: :func:`grasp_object_pose`'s).
+        object_gap: [m] between the palm's face and the object.
         kalman: (dt [s], sigma^2, R) of the filter (002 §III-A: 0.02, 1e5, 0.1).
         supply, valve, sensor, controller: pneumatic parameters (params.pneumatics); the
-            controller's pressure limit is replaced by ``params.max_pressure``.
+            controller's pressure limit is replaced by :func:`saturation_limit` (below
+            ``params.max_pressure`` by the loop's worst overshoot).
         seed: the pressure sensors' noise seed.
         log_period: [s] period of the logged signals (the controller's signals are logged at
             the controller period).
@@ -326,8 +320,10 @@ class BCL13Config:
     params: BCL13Params = field(default_factory=BCL13Params)
     time_step: float = 1e-3
     grasp_object: ObjectSpec | None = None
-    table_drop_time: float | None = None
-    table_drop: float = 0.05
+    release_time: float | None = None
+    approach_times: tuple[float, float] | None = None
+    object_along: float | None = None
+    object_gap: float = PALM_GAP
     kalman: tuple[float, float, float] = (0.02, 1e5, 0.1)
     supply: PneumaticSupply = field(default_factory=PneumaticSupply)
     valve: SolenoidValve = field(default_factory=SolenoidValve)
@@ -339,14 +335,10 @@ class BCL13Config:
     def __post_init__(self) -> None:
         if not (math.isfinite(self.time_step) and 0 < self.time_step <= 5e-3):
             raise ValueError(f"time_step = {self.time_step!r} s must be in (0, 0.005] s.")
-        if self.table_drop_time is not None and not (
-            math.isfinite(self.table_drop_time) and self.table_drop_time >= 0
+        if self.release_time is not None and not (
+            math.isfinite(self.release_time) and self.release_time >= 0
         ):
-            raise ValueError(f"table_drop_time = {self.table_drop_time!r} s must be >= 0.")
-        if not (math.isfinite(self.table_drop) and 0 < self.table_drop <= 0.2):
-            raise ValueError(f"table_drop = {self.table_drop!r} m must be in (0, 0.2] m.")
-        if self.table_drop_time is not None and self.grasp_object is None:
-            raise ValueError("table_drop_time needs a grasp_object (the table carries it).")
+            raise ValueError(f"release_time = {self.release_time!r} s must be finite and >= 0.")
         if not (math.isfinite(self.log_period) and self.log_period > 0):
             raise ValueError(f"log_period = {self.log_period!r} s must be > 0.")
         if self.supply.supply_pressure <= self.params.max_pressure:
@@ -359,8 +351,8 @@ class BCL13Config:
 #: Chamber sub-steps per 1 ms update (0.5 ms: the fill of a 2.5 ml chamber takes ~25 ms;
 #: tests/test_bcl13_pipeline.py checks the pressure trace against 8 sub-steps).
 CHAMBER_SUBSTEPS = 2
-#: [s] the support table lowers by ``table_drop`` in this time (a 0.1 m/s stage).
-TABLE_DROP_DURATION = 0.5
+#: [s] chamber update period.
+CHAMBER_TIME_STEP = 1e-3
 
 
 @dataclass
@@ -369,8 +361,7 @@ class BCL13Diagram:
 
     Attributes:
         diagram, plant, scene_graph: the Drake objects. hand: BCL13Handles.
-        object_body: the grasped object's body (None in free air); table_joint: the support's
-            lift (None in free air).
+        object_body: the grasped object's body (None in free air).
         systems: name -> LeafSystem ("playback", "supervisor", "mapping", "kalman",
             "pressure_reference", "controller", "chambers", "sensor").
         loggers: name -> VectorLogSink ("mode", "command", "filtered", "pressure_reference",
@@ -385,29 +376,55 @@ class BCL13Diagram:
     scene_graph: SceneGraph
     hand: BCL13Handles
     object_body: Body | None
-    table_joint: PrismaticJoint | None
     systems: dict[str, LeafSystem]
     loggers: dict[str, VectorLogSink]
     duration: float
 
 
-def _table_reference(config: BCL13Config) -> PiecewisePolynomial:
-    """[m, m/s] the table's desired (q, v): 0 until the drop, then down by table_drop."""
-    if config.table_drop_time is None:
-        return PiecewisePolynomial(np.zeros((2, 1)))
-    t0 = config.table_drop_time
-    t1 = t0 + TABLE_DROP_DURATION
-    speed = -config.table_drop / TABLE_DROP_DURATION
-    knots = np.array([[0.0, 0.0, -config.table_drop, -config.table_drop], [0.0, speed, speed, 0.0]])
-    # velocity ramps 0 -> speed at t0 and speed -> 0 at t1 within 1 ms (a trapezoid)
-    return PiecewisePolynomial.FirstOrderHold([t0 - 1e-3, t0, t1, t1 + 1e-3], knots)
+def saturation_limit(config: BCL13Config) -> float:
+    """[Pa gauge] the saturation filter's limit that keeps every chamber at or below the
+    joints' bearable ``max_pressure`` (002 §II-C: "the maximum input pressure can be restricted
+    within the range of bearable pressure").
+
+    After the measured pressure crosses the reference, the inlet stays open for at most the
+    loop delay d = sensor sample period + control period + valve closing time + chamber step
+    (the reading, the decision, the closing ramp, the update that applies it), and the chamber
+    keeps rising at most at the polytropic fill rate with the inlet fully open,
+
+        dp/dt = n R T mdot(p_supply -> p) / V,   V >= V0 (theta >= 0, the smallest volume),
+
+    (ISO 6358 mdot, params.pneumatics; a joint pushed back by contact, theta_dot < 0, would add
+    -n p kappa theta_dot / V: neglected, the joints settle before the limit is reached). The
+    limit is max_pressure - max_j(dp/dt at max_pressure) d, a bound, not an estimate (the valve
+    ramp halves the flow in its closing time).
+    """
+    p, sup = config.params, config.supply
+    mdot = iso6358_mass_flow(
+        sup.supply_absolute, p.max_pressure + sup.atmospheric_pressure, config.valve,
+        sup.temperature,
+    )  # fmt: skip
+    rate = sup.pressure_gain * float(mdot) / np.asarray(p.dead_volume, dtype=float)  # [Pa/s]
+    delay = (
+        config.sensor.sample_period
+        + config.controller.control_period
+        + config.valve.closing_time
+        + CHAMBER_TIME_STEP
+    )
+    limit = p.max_pressure - float(np.max(rate)) * delay
+    if limit <= 0.0:
+        raise ValueError(
+            f"the loop delay {delay * 1e3:.1f} ms and fill rate {np.max(rate):.3g} Pa/s leave "
+            f"no pressure below max_pressure = {p.max_pressure:g} Pa; use a slower valve or a "
+            "faster loop."
+        )
+    return limit
 
 
 def build_bcl13_diagram(
     stream: TrackingStream, config: BCL13Config | None = None, meshcat: Meshcat | None = None
 ) -> BCL13Diagram:
     """002 Fig. 5 on the model: ``stream`` -> supervisor -> Table I mapping -> Kalman filter ->
-    pressure references -> 13 pressure loops (Fig. 4) -> BCL-13 (+ object on a table)."""
+    pressure references -> 13 pressure loops (Fig. 4) -> BCL-13 (+ a handed-over object)."""
     cfg = BCL13Config() if config is None else config
     p = cfg.params
     n = len(p.stiffness)
@@ -418,29 +435,50 @@ def build_bcl13_diagram(
     )
     X_WP = RigidTransform(R_WP_GRASP, GRASP_HAND_POSITION)
     hand = add_bcl13(plant, p, X_WP)
-    object_body = table_joint = table_instance = None
-    object_instance = None
+    object_body = handover = object_instance = None
     if cfg.grasp_object is not None:
-        X_WO = grasp_object_pose(cfg.grasp_object, p, X_WP)
-        object_instance, object_body = add_object(plant, cfg.grasp_object, X_WO)
-        top = X_WO.translation() - np.array([0.0, 0.0, cfg.grasp_object.height / 2])
-        table_instance, table_joint = add_support_table(plant, top)
+        X_WO = grasp_object_pose(cfg.grasp_object, p, X_WP, cfg.object_along, cfg.object_gap)
+        # the approach pose: out along the palm normal, where the operator starts
+        X_WA = RigidTransform(
+            X_WO.rotation(), X_WO.translation() + APPROACH_OFFSET * X_WP.rotation().col(0)
+        )
+        X_start = X_WO if cfg.approach_times is None else X_WA
+        object_instance, object_body = add_object(plant, cfg.grasp_object, X_start)
     plant.Finalize()
 
     builder.Connect(
         builder.AddSystem(ConstantVectorSource(hand.desired_state())).get_output_port(),
         plant.get_desired_state_input_port(hand.model_instance),
     )
-    if table_instance is not None:
-        table_ref = builder.AddSystem(TrajectorySource(_table_reference(cfg)))
+    if object_body is not None:
+        obj = cfg.grasp_object
+        assert obj is not None
+        # rotational gains from the smallest principal moment: explicit damping d h / I < 2
+        # about every axis (the largest moment would make the spin about a thin axis unstable)
+        i_min = float(
+            np.min(object_body.default_rotational_inertia().CalcPrincipalMomentsOfInertia())
+        )
+        k_rot = HANDOVER_STIFFNESS * i_min / obj.mass  # same natural frequency as translation
+        handover = builder.AddSystem(
+            HandoverSpring(
+                object_body.index(),
+                X_WO,
+                obj.mass,
+                plant.gravity_field().gravity_vector(),
+                stiffness=HANDOVER_STIFFNESS,
+                damping=2 * math.sqrt(HANDOVER_STIFFNESS * obj.mass),
+                rotational_stiffness=k_rot,
+                rotational_damping=2 * math.sqrt(k_rot * i_min),
+                release_time=math.inf if cfg.release_time is None else cfg.release_time,
+                approach=None if cfg.approach_times is None else (X_WA, *cfg.approach_times),
+            )
+        )
+        builder.Connect(plant.get_body_poses_output_port(), handover.GetInputPort("body_poses"))
         builder.Connect(
-            table_ref.get_output_port(), plant.get_desired_state_input_port(table_instance)
+            plant.get_body_spatial_velocities_output_port(),
+            handover.GetInputPort("body_spatial_velocities"),
         )
-        gravity = TABLE_MASS * float(np.linalg.norm(plant.gravity_field().gravity_vector()))
-        builder.Connect(  # feedforward: the stage carries its own weight
-            builder.AddSystem(ConstantVectorSource([gravity])).get_output_port(),
-            plant.get_actuation_input_port(table_instance),
-        )
+        builder.Connect(handover.get_output_port(), plant.get_applied_spatial_force_input_port())
 
     rec_time = np.asarray(stream.time, dtype=float)
     playback = builder.AddSystem(
@@ -464,12 +502,13 @@ def build_bcl13_diagram(
     dt, sigma2, r = cfg.kalman
     kalman = builder.AddSystem(ConstantVelocityKalmanFilter(n, dt=dt, sigma2=sigma2, R=r))
     builder.Connect(mapping.get_output_port(), kalman.GetInputPort("measurement"))
+    limit = saturation_limit(cfg)
     reference = builder.AddSystem(
         JointPressureReference(
             p.stiffness,
             p.torque_per_pressure,
             p.rest_angle,
-            p.max_pressure,
+            limit,  # the fist: the highest reference the saturation filter passes
             tracking_modes=TRACKING_MODES,
             full_pressure_modes=FULL_PRESSURE_MODES,
         )
@@ -480,7 +519,7 @@ def build_bcl13_diagram(
     )
     builder.Connect(supervisor.GetOutputPort("mode"), reference.GetInputPort("mode"))
     controller = builder.AddSystem(
-        PressureController(dataclasses.replace(cfg.controller, pressure_limit=p.max_pressure), n)
+        PressureController(dataclasses.replace(cfg.controller, pressure_limit=limit), n)
     )
     chambers = builder.AddSystem(
         PneumaticChambers(
@@ -488,6 +527,7 @@ def build_bcl13_diagram(
             p.torque_per_pressure,
             cfg.supply,
             cfg.valve,
+            time_step=CHAMBER_TIME_STEP,
             substeps=CHAMBER_SUBSTEPS,
         )
     )
@@ -550,7 +590,6 @@ def build_bcl13_diagram(
         scene_graph=scene_graph,
         hand=hand,
         object_body=object_body,
-        table_joint=table_joint,
         systems=systems,
         loggers=loggers,
         duration=float(rec_time[-1]),

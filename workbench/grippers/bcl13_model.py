@@ -20,15 +20,16 @@ Fingers (index, middle, ring; B-4..B-12): the proximal joint sits at (0, y_f, L)
 (R_y(q) z = (sin q, 0, cos q)). Link frames ``{finger}_link{1,2,3}`` have their origin on their
 joint axis and z along the link; the fingertip frame ``{finger}_tip`` is at (0, 0, l_3) of link 3.
 
-Thumb (B-13, then B-1..B-3): the opposition joint ``B13_thumb_opposition`` sits on the palm's
-thumb-side front edge, at (t/2, w/2, thumb_base_z), axis -z of P, so q13 > 0 swings the short
-base arm ``thumb_base`` (along its +y, length l_13) from +y of P toward +x (in front of the
-palm). The thumb's CMC flexion joint B-1 is at (0, l_13, 0) of ``thumb_base``, axis +y of
-``thumb_base``; the thumb then points along +z like a finger and flexes toward +x of
-``thumb_base``. So at q13 = 0 the thumb lies beside the palm and curls forward like a fifth finger;
-at q13 = 70 deg (the upper limit) its flexion plane faces the fingers (flexion toward
-(cos q13, -sin q13, 0) of P) and the flexed thumb meets the flexed index and middle fingers in
-front of the palm: the common workspace of 002 §II-A.
+Thumb (B-13, then B-1..B-3): the opposition joint ``B13_thumb_opposition`` sits beside the
+palm's thumb-side edge, on its mid-plane, at (0, w/2 + r_thumb + 1 mm, thumb_base_z), so the
+resting thumb lies beside the palm, clear of its face (where an object is held). Its axis is
+-(1, -1, 1)/sqrt(3) of P: 120 deg about it (the upper limit) maps z -> x, x -> -y, y -> -z, so
+the thumb, along +z at rest, swings out of the palm plane on a cone and at full opposition
+points along the palm normal +x (palmar abduction with pronation). ``thumb_base`` is a 20 mm
+knuckle along the thumb; B-1..B-3 follow along its +z with oblique flexion axes (2, 1, 0)/sqrt(5)
+of their frames (ASSUMPTION, like the human thumb's): at rest the thumb flexes across the front
+of the palm, fully opposed toward the fingertips and the index, (0, -1, 2) of P, where its tip
+meets the flexed index and middle tips: the common workspace of 002 §II-A.
 
 Joints and actuators (B order, :func:`joint_names`, :func:`actuator_names`): every joint revolute
 with the params' limits and viscous ``damping`` (Drake applies it implicitly); one actuator per
@@ -71,6 +72,20 @@ _OPPOSITION = 12  # B-13
 #: [rad/s] joint velocity limit in the URDF (Drake does not enforce it in simulation);
 #: ASSUMPTION: a soft pneumatic joint sweeps its range in no less than ~0.1 s.
 _VELOCITY_LIMIT = 20.0
+
+
+#: The opposition axis (of P and of thumb_base at q13 = 0): -(1, -1, 1)/sqrt(3). A turn of
+#: 120 deg about it maps z -> x, x -> -y, y -> -z: the thumb, along +z of P beside the palm at
+#: rest, then points out of the palm (+x) and flexes toward the fingertips (+z).
+_OPPOSITION_AXIS = " ".join(_f_axis for _f_axis in ("-0.577350269190", "0.577350269190",
+                                                    "-0.577350269190"))  # fmt: skip
+#: The thumb's flexion axis in its own frames: (2, 1, 0)/sqrt(5) of thumb_base, oblique like the
+#: human thumb's (ASSUMPTION). At rest the thumb (along +z) then flexes toward (1, -2, 0): across
+#: the front of the palm; fully opposed (pointing +x of P) toward (0, -1, 2): the fingertips
+#: (+z) and the index finger (-y), so the flexed, opposed thumb meets the index and middle.
+_THUMB_FLEXION_AXIS = "0.894427191000 0.447213595500 0"
+#: [m] gap between the resting thumb and the palm's thumb-side face (ASSUMPTION).
+_THUMB_CLEARANCE = 1e-3
 
 
 def _f(x: float) -> str:
@@ -216,14 +231,18 @@ def bcl13_urdf(params: BCL13Params | None = None) -> str:
     links = link_names()
     body: list[str] = []
     frames: list[str] = []
-    # thumb base (B-13): an arm along +y of its frame, from the opposition axis to B-1.
+    # thumb base (B-13): the carpometacarpal knuckle, a capsule along the thumb (+z of its
+    # frame) from the opposition axis to B-1, beside the palm's thumb-side edge (clear of it).
     o = _OPPOSITION
     body.append(
-        _capsule_link(links[o], p.link_mass[o], p.link_radius[o], 0.0, p.link_length[o], True, p)
+        _capsule_link(links[o], p.link_mass[o], p.link_radius[o], 0.0, p.link_length[o], False, p)
     )
-    body.append(_joint(joints[o], "palm", links[o], (t / 2, w / 2, p.thumb_base_z), "0 0 -1", o, p))
+    thumb_y = w / 2 + max(p.link_radius[0:3]) + _THUMB_CLEARANCE
+    body.append(
+        _joint(joints[o], "palm", links[o], (0.0, thumb_y, p.thumb_base_z), _OPPOSITION_AXIS, o, p)
+    )
     bases = {
-        "thumb": ("thumb_base", (0.0, p.link_length[o], 0.0)),
+        "thumb": ("thumb_base", (0.0, 0.0, p.link_length[o])),
         "index": ("palm", (0.0, p.finger_spacing, length)),
         "middle": ("palm", (0.0, 0.0, length)),
         "ring": ("palm", (0.0, -p.finger_spacing, length)),
@@ -236,7 +255,8 @@ def bcl13_urdf(params: BCL13Params | None = None) -> str:
             # distal: the capsule's rounded end is the fingertip (segment 0 .. l - r).
             end = lk - r if distal else lk
             body.append(_capsule_link(links[i], p.link_mass[i], r, 0.0, end, False, p))
-            body.append(_joint(joints[i], parent, links[i], xyz, "0 1 0", i, p))
+            axis = _THUMB_FLEXION_AXIS if finger == "thumb" else "0 1 0"
+            body.append(_joint(joints[i], parent, links[i], xyz, axis, i, p))
             parent, xyz = links[i], (0.0, 0.0, lk)
         frames.append(
             f'  <frame name="{finger}_tip" link="{parent}" xyz="0 0 {_f(xyz[2])}" rpy="0 0 0"/>\n'

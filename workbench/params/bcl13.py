@@ -145,9 +145,9 @@ _LENGTHS = (
 )
 #: [rad] human active flexion ranges (AAOS 1965, as workbench.params.hand_kinematics): thumb CMC
 #: 50, MCP 60, IP 80 deg; finger MCP 90, PIP 100, DIP 80 deg; thumb palmar abduction 70 deg.
-_UPPER = _b((50 * _DEG, 60 * _DEG, 80 * _DEG), (90 * _DEG, 100 * _DEG, 80 * _DEG), 70 * _DEG)
+_UPPER = _b((50 * _DEG, 60 * _DEG, 80 * _DEG), (90 * _DEG, 100 * _DEG, 80 * _DEG), 120 * _DEG)
 #: [N m/rad] joint stiffness from the fist estimate (module docstring), rounded up.
-_STIFFNESS = _b((0.45, 0.22, 0.04), (0.30, 0.12, 0.03), 0.25)
+_STIFFNESS = _b((0.45, 0.22, 0.04), (0.30, 0.12, 0.03), 0.35)
 _MAX_PRESSURE = 150e3  # [Pa] gauge, ASSUMPTION (field max_pressure)
 _VISCOUS_TIME = 0.05  # [s] b / k of the silicone joints (ASSUMPTION, field damping)
 
@@ -297,7 +297,7 @@ class BCL13Params:
         unit="m",
         low=0.0,
         high=0.2,
-        source="ASSUMPTION: the opposition axis meets the palm's thumb-side front edge 30 mm "
+        source="ASSUMPTION: the opposition axis meets the palm's thumb-side edge 30 mm "
         "from the wrist (human thumb CMC ~ 0.15 HL from the wrist crease)",
     )
     # --- contact (point contact, SAP) -------------------------------------------------------------

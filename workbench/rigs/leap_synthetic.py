@@ -10,6 +10,8 @@ near neutral (0 rad for the fingers; the thumb's CMC abduction, L-4, opposes the
 grasps). The gestures of 002 (:data:`GESTURES`):
 
 * ``open``: flat hand (all angles 0), held.
+* ``preshape``: the open hand with the thumb swung out in opposition (L-4 at 90 % of its range),
+  ready for an object to be handed in (ASSUMPTION: how a hand prepares for 002 Fig. 10b).
 * ``open_close``: open, close all five digits, open (002 Fig. 7a).
 * ``index_middle``: index and middle bend and stretch, the other digits closed (002 Fig. 7b-d).
 * ``mango``: whole-hand wrap of a ~90 mm object (002 §III-B, Fig. 10): the digits flex until they
@@ -155,12 +157,17 @@ _MANGO = _pose(
     | {i: 0.6 * _WRAP_PER_JOINT / _DEG for i in _THUMB_FLEX}
 )
 _MANGO[_THUMB_ABD] = 0.6
+# pre-shape before an object is handed over: the open hand with the thumb swung out in
+# opposition (palmar abduction 90 % of its range), fingers and thumb straight (ASSUMPTION)
+_PRESHAPE = _pose()
+_PRESHAPE[_THUMB_ABD] = 0.9
 
 # gesture -> (key poses as (fraction of the segment, pose), moving DOFs, second-hand window)
 _GESTURES: dict[str, tuple[tuple[tuple[float, np.ndarray], ...], list[int]]] = {
     "open": (((0.3, _OPEN), (1.0, _OPEN)), _THUMB_FLEX + _FINGER_FLEX),
     "open_close": (((0.2, _OPEN), (0.6, _CLOSED), (1.0, _OPEN)), _THUMB_FLEX + _FINGER_FLEX),
     "index_middle": (((0.2, _IM_OPEN), (0.6, _IM_CLOSED), (1.0, _IM_OPEN)), _INDEX_MIDDLE),
+    "preshape": (((0.5, _PRESHAPE), (1.0, _PRESHAPE)), [_THUMB_ABD]),
     "mango": (((0.2, _OPEN), (0.6, _MANGO), (1.0, _MANGO)), _THUMB_FLEX + _FINGER_FLEX),
     "fist": (((0.4, _FIST), (1.0, _FIST)), _THUMB_FLEX + _FINGER_FLEX),
     "thumbs_up": (((0.4, _THUMBS_UP), (1.0, _THUMBS_UP)), _THUMB_FLEX + _FINGER_FLEX),

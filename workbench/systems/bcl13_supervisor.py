@@ -12,7 +12,10 @@ the 002 §III-A update rate dt = 20 ms):
 
 * WAITING (0): nothing is driven. A thumbs-up held for ``thumbs_up_hold`` (0.5 s, continuously,
   in valid single-hand frames; any other frame restarts the count) -> RELEASE.
-* RELEASE (4): "release your hand": the first valid frame without a thumbs-up -> TRACKING.
+* RELEASE (4): "release your hand": the first valid frame with the hand released, no digit
+  curled beyond ``release_curl`` (the open hand) -> TRACKING. So tracking starts from an open
+  hand, not from the half-open fingers of a thumbs-up being let go: the sudden pose change the
+  start command is there to avoid.
 * TRACKING (1): the joints follow the tracked angles. A fist -> FIST.
 * FIST (2): maximum pressure in all joints; the fist released (hysteresis, below) -> TRACKING.
 * STOPPED (3): entered from any mode as soon as a second hand is reported; latched: all
@@ -107,6 +110,7 @@ class SupervisorConfig:
         fist_finger_curl, fist_thumb_curl: [-] fist: finger curls >= the first, thumb curl >=
             the second.
         fist_release_curl: [-] FIST is left when the smallest finger curl is below this.
+        release_curl: [-] RELEASE ends (-> TRACKING) when every digit's curl is below this.
     """
 
     period: float = quantity(
@@ -151,6 +155,13 @@ class SupervisorConfig:
     )
     fist_release_curl: float = quantity(
         0.65, unit="", low=0.0, high=1.0, source="ASSUMPTION: 0.1 hysteresis below the fist"
+    )
+    release_curl: float = quantity(
+        0.2,
+        unit="",
+        low=0.0,
+        high=1.0,
+        source="ASSUMPTION: 'release your hand' (002 §II-D) read as every digit <= 20 % curled",
     )
 
     def __post_init__(self) -> None:
@@ -252,7 +263,7 @@ def supervisor_step(
         else:
             since = math.nan
     elif mode == RELEASE:
-        if valid and not is_thumbs_up(a, config):
+        if valid and float(np.max(digit_curls(a))) < config.release_curl:
             mode = TRACKING
     elif mode == TRACKING:
         if valid and is_fist(a, config):

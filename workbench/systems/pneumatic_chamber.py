@@ -328,7 +328,7 @@ class PneumaticChambers(LeafSystem):
             m, dm = self._flow(x, s_in, s_ex)
             g = x - p - a * m
             if np.max(np.abs(g)) < 1e-2:  # [Pa]: 1e-7 of the absolute pressure
-                break
+                return x, m
             lo = np.where(g < 0.0, x, lo)
             hi = np.where(g > 0.0, x, hi)
             x_new = x - g / (1.0 - a * dm)  # g' = 1 - a dmdot/dp >= 1
