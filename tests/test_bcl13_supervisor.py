@@ -27,6 +27,8 @@ from workbench.systems.bcl13_supervisor import (
 
 DT = 0.02  # [s] 002 §III-A tracking period
 HOLD = round(0.5 / DT)  # 25 frames of thumbs-up to start
+OPEN_HOLD = round(0.3 / DT)  # 15 frames of the open hand to leave RELEASE
+START_LEN = HOLD + 1 + OPEN_HOLD + 1  # frames of _start: TRACKING from the next one
 
 
 def pose(finger: float, thumb: float) -> np.ndarray:
@@ -73,8 +75,9 @@ class Script:
 
 
 def _start(s: Script) -> Script:
-    """Thumbs-up held until RELEASE, then released into TRACKING with the flat hand."""
-    return s.add(THUMBS_UP, HOLD + 1).add(FLAT)
+    """Thumbs-up held until RELEASE, then released into TRACKING with the flat hand held for
+    release_hold (0.3 s)."""
+    return s.add(THUMBS_UP, HOLD + 1).add(FLAT, OPEN_HOLD + 1)
 
 
 # --- gestures
@@ -105,24 +108,27 @@ def test_waiting_ignores_motion_and_short_thumbs_up() -> None:
 
 
 def test_thumbs_up_held_starts_then_release_then_tracking() -> None:
-    s = Script().add(HALF, 10).add(THUMBS_UP, HOLD + 3).drop(3).add(HALF, 4).add(FLAT, 5)
+    s = Script().add(HALF, 10).add(THUMBS_UP, HOLD + 3).drop(3).add(HALF, 4)
+    s.add(FLAT, 5).add(HALF).add(FLAT, OPEN_HOLD + 5)  # a relapse restarts the open count
     m = s.modes()
     k0 = 10  # first thumbs-up frame, t0 = 0.2 s; RELEASE at t0 + 0.5 s
     assert np.all(m[: k0 + HOLD] == WAITING)
-    # 3 thumbs-up frames, 3 dropouts, 4 half-open frames (curl 0.4: not released yet)
-    assert np.all(m[k0 + HOLD : k0 + HOLD + 10] == RELEASE)
-    assert np.all(m[k0 + HOLD + 10 :] == TRACKING)  # from the first open-hand frame
+    # 3 thumbs-up frames, 3 dropouts, 4 half-open (curl 0.4), 5 open, 1 half-open, then open
+    k_open = k0 + HOLD + 3 + 3 + 4 + 5 + 1  # first frame of the last open stretch
+    assert np.all(m[k0 + HOLD : k_open + OPEN_HOLD] == RELEASE)
+    assert np.all(m[k_open + OPEN_HOLD :] == TRACKING)  # after 0.3 s of the open hand
 
 
 def test_fist_enters_and_leaves_with_hysteresis() -> None:
     s = _start(Script()).add(FIST_POSE, 5).add(LOOSE_FIST, 5).drop(2).add(HALF, 3)
     m = s.modes()
-    k = HOLD + 2
+    k = START_LEN
+    assert np.all(m[k - 1] == TRACKING)
     assert np.all(m[k : k + 5] == FIST)
     assert np.all(m[k + 5 : k + 12] == FIST)  # loose fist and dropouts keep FIST
     assert np.all(m[k + 12 :] == TRACKING)
     # a thumbs-up while tracking changes nothing
-    assert np.all(_start(Script()).add(THUMBS_UP, 40).modes()[HOLD + 2 :] == TRACKING)
+    assert np.all(_start(Script()).add(THUMBS_UP, 40).modes()[START_LEN - 1 :] == TRACKING)
 
 
 def test_second_hand_stops_latched_until_new_single_hand_thumbs_up() -> None:
@@ -132,7 +138,7 @@ def test_second_hand_stops_latched_until_new_single_hand_thumbs_up() -> None:
     s.add(FIST_POSE, 10).add(FLAT, 10)  # one hand again: stays STOPPED (latched)
     s.add(THUMBS_UP, HOLD + 5, hands=2, conf=(0.9, 0.9))  # thumbs-up with two hands: no
     k_restart = len(s.frames)
-    s.add(THUMBS_UP, HOLD + 1).add(FLAT, 3)
+    s.add(THUMBS_UP, HOLD + 1).add(FLAT, OPEN_HOLD + 4)
     m = s.modes()
     assert np.all(m[k_stop - 5 : k_stop] == TRACKING)
     assert np.all(m[k_stop : k_restart + HOLD] == STOPPED)
@@ -185,7 +191,7 @@ def _simulate(script: Script) -> tuple[np.ndarray, np.ndarray]:
 def _mixed_script() -> Script:
     rng = np.random.default_rng(11)
     s = Script().add(HALF, 7).add(THUMBS_UP, HOLD - 3).drop(2).add(THUMBS_UP, HOLD + 2)
-    s.add(THUMBS_UP, 4).add(HALF, 3).drop(4)
+    s.add(THUMBS_UP, 4).add(HALF, 3).drop(4).add(FLAT, OPEN_HOLD + 1)
     for _ in range(30):
         s.add(pose(rng.uniform(0, 0.5), rng.uniform(0, 0.3)), 1, conf=(rng.uniform(0.3, 1), 0))
     s.add(FIST_POSE, 6).add(LOOSE_FIST, 3).drop(2).add(HALF, 4)
@@ -209,7 +215,7 @@ def test_dropouts_hold_the_last_valid_angles() -> None:
     nan_one[leap_index("L-9")] = np.nan  # one missing angle: a dropout
     s.add(nan_one, 2).add(FIST_POSE, 1)
     _, angles = _simulate(s)
-    k = HOLD + 3  # last HALF frame (frames 0..HOLD thumbs-up, HOLD + 1 flat)
+    k = START_LEN + 1  # last HALF frame (after the thumbs-up and the open hand of _start)
     for j in range(k, k + 8):
         np.testing.assert_array_equal(angles[j], HALF)
     np.testing.assert_array_equal(angles[-1], FIST_POSE)

@@ -51,6 +51,7 @@ def test_real_cases_load_with_targets() -> None:
     cases = {c.name: c for c in load_cases(quick=True)}
     assert cases["frog-multistart-10k-2workers"].target == 10.0
     assert cases["frog-global"].target == 0.010
+    assert cases["bcl13-pipeline-20s"].target == 20.0
     assert cases["frog-multistart-10k-2workers"].baseline == "frog-multistart-python-callbacks"
 
 

@@ -2,29 +2,21 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pandas as pd
 import pytest
-
-from workbench.cli import main
+from analysis_runs import reproduce_quick, run_summary
 
 NAMES = ("haptic-hand-calibration", "haptic-hand-force-tracking")
 
 
 @pytest.fixture(scope="module")
 def session(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("runs")
-    argv = ["reproduce", "--quick", "--only", *NAMES, "--out", str(out), "--no-progress"]
-    assert main(argv) == 0
-    (session,) = (out / "reproduce").iterdir()
-    return session
+    return reproduce_quick(tmp_path_factory, NAMES)
 
 
-def _run(session: Path, name: str) -> tuple[Path, dict]:
-    (run_dir,) = (session / name).iterdir()
-    return run_dir, json.loads((run_dir / "summary.json").read_text())
+_run = run_summary
 
 
 def test_calibration(session: Path) -> None:

@@ -344,10 +344,12 @@ def test_reference_above_limit_is_saturated_and_pressure_stays_near_limit() -> N
     rate = ch.supply.pressure_gain / v * ch.net_mass_flow([p_lim_abs], [1.0, 0.0])[0]
     latency = 1e-3 + 2 * cp.control_period + ch.inlet_valve.closing_time
     overshoot = p.max() - cp.pressure_limit
-    # measured 2.5 kPa; bound 1.14 MPa/s * 6 ms = 6.8 kPa; one control period's rise 1.14 kPa
+    # measured 2.5-3.6 kPa; bound 1.14 MPa/s * 6 ms = 6.8 kPa; one control period's rise 1.14 kPa
     assert overshoot <= rate * latency
     assert overshoot < 4 * rate * cp.control_period
-    assert np.all(p[t > 0.2] <= cp.pressure_limit)
+    # the limit cycle around the limit: each inlet opening can overshoot by up to the bound
+    # (measured 2.5-3.6 kPa depending on the noise draws), never undershoot the dead band
+    assert np.all(p[t > 0.2] <= cp.pressure_limit + rate * latency)
     assert np.all(p[t > 0.2] >= cp.pressure_limit - cp.dead_band)
 
 

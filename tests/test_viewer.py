@@ -100,3 +100,34 @@ def test_record_rejects_bad_arguments(
     with pytest.raises(ValueError, match=message):
         view_device("pendulum", record=tmp_path / record, duration=duration, root=package)
     assert not (tmp_path / record).exists()
+
+
+def _commands(html: str) -> bytes:
+    return b"".join(
+        base64.b64decode(payload)
+        for payload in re.findall(r'data:application/octet-binary;base64,([^"]+)', html)
+    )
+
+
+def test_bcl13_record_plays_a_gesture_recording(tmp_path: Path, meshcat: Meshcat) -> None:
+    """`workbench view bcl13 --record` runs the whole pipeline on a recording (CSV) and
+    animates the hand: its finger links appear in the recorded animation."""
+    from workbench.rigs.leap_recording import save_recording
+    from workbench.rigs.leap_synthetic import synthesize
+
+    csv = tmp_path / "gesture.csv"
+    save_recording(synthesize([("open", 0.3), ("thumbs_up", 1.0)], seed=3).recording, csv)
+    out = view_device(
+        "bcl13", record=tmp_path / "bcl13.html", duration=0.5, meshcat=meshcat, recording=csv
+    )
+    assert out is not None and out.stat().st_size > 100_000
+    commands = _commands(out.read_text(encoding="utf-8"))
+    assert b"index_link1" in commands and b"set_animation" in commands
+
+
+def test_recording_is_only_for_pipeline_devices(package: Path, tmp_path: Path) -> None:
+    csv = tmp_path / "x.csv"
+    with pytest.raises(ValueError, match=r"--recording is for devices driven by an input"):
+        view_device("pendulum", record=tmp_path / "x.html", root=package, recording=csv)
+    with pytest.raises(ValueError, match=r"--recording needs --record"):
+        view_device("bcl13", recording=csv)

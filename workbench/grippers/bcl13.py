@@ -236,7 +236,7 @@ def grasp_object_pose(
     """
     p = BCL13Params() if params is None else params
     X = RigidTransform(R_WP_GRASP, GRASP_HAND_POSITION) if X_WP is None else X_WP
-    half_depth = obj.grasp_width / 2  # along x_P (the palm normal)
+    half_depth = obj.size[0] / 2  # along x_P = x_O (diameter, or the x size)
     x_c = p.palm_thickness / 2 + gap + half_depth
     if along is None:
         half_l = p.link_length[6] / 2  # B-7, the middle finger's proximal phalanx

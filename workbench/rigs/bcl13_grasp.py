@@ -50,9 +50,9 @@ CLOSE_TIME = 2.0
 SLIP_LIMIT = 0.01
 #: (gesture, duration [s]) before the grasp gesture: open, thumbs-up (start), open (release),
 #: pre-shape (thumb out in opposition) while the object is brought in (APPROACH).
-_LEAD_IN = (("open", 0.5), ("thumbs_up", 1.5), ("open", 0.8), ("preshape", 1.5))
+_LEAD_IN = (("open", 0.5), ("thumbs_up", 1.5), ("open", 0.8), ("preshape", 2.0))
 #: [s] the object travels in during this window of the pre-shape segment (from its start).
-APPROACH = (0.6, 1.3)
+APPROACH = (1.1, 1.8)
 
 
 @dataclass(frozen=True)

@@ -12,10 +12,10 @@ the 002 §III-A update rate dt = 20 ms):
 
 * WAITING (0): nothing is driven. A thumbs-up held for ``thumbs_up_hold`` (0.5 s, continuously,
   in valid single-hand frames; any other frame restarts the count) -> RELEASE.
-* RELEASE (4): "release your hand": the first valid frame with the hand released, no digit
-  curled beyond ``release_curl`` (the open hand) -> TRACKING. So tracking starts from an open
-  hand, not from the half-open fingers of a thumbs-up being let go: the sudden pose change the
-  start command is there to avoid.
+* RELEASE (4): "release your hand": the hand held released, no digit curled beyond
+  ``release_curl`` (the open hand), for ``release_hold`` -> TRACKING. So tracking starts from a
+  settled open hand (and a settled filter downstream), not from the half-open fingers of a
+  thumbs-up being let go: the sudden pose change the start command is there to avoid.
 * TRACKING (1): the joints follow the tracked angles. A fist -> FIST.
 * FIST (2): maximum pressure in all joints; the fist released (hysteresis, below) -> TRACKING.
 * STOPPED (3): entered from any mode as soon as a second hand is reported; latched: all
@@ -110,7 +110,8 @@ class SupervisorConfig:
         fist_finger_curl, fist_thumb_curl: [-] fist: finger curls >= the first, thumb curl >=
             the second.
         fist_release_curl: [-] FIST is left when the smallest finger curl is below this.
-        release_curl: [-] RELEASE ends (-> TRACKING) when every digit's curl is below this.
+        release_curl: [-] RELEASE ends (-> TRACKING) when every digit's curl is below this ...
+        release_hold: [s] ... for this long.
     """
 
     period: float = quantity(
@@ -162,6 +163,14 @@ class SupervisorConfig:
         low=0.0,
         high=1.0,
         source="ASSUMPTION: 'release your hand' (002 §II-D) read as every digit <= 20 % curled",
+    )
+    release_hold: float = quantity(
+        0.3,
+        unit="s",
+        low=0.0,
+        high=10.0,
+        source="ASSUMPTION: 0.3 s, longer than the Kalman filter's settling (|pole| 0.64 per "
+        "20 ms frame: 1e-4 of a step left after 0.3 s)",
     )
 
     def __post_init__(self) -> None:
@@ -264,7 +273,11 @@ def supervisor_step(
             since = math.nan
     elif mode == RELEASE:
         if valid and float(np.max(digit_curls(a))) < config.release_curl:
-            mode = TRACKING
+            since = time if math.isnan(since) else since  # open since (reuses the field)
+            if time - since >= config.release_hold - 1e-9:
+                mode, since = TRACKING, math.nan
+        else:
+            since = math.nan
     elif mode == TRACKING:
         if valid and is_fist(a, config):
             mode = FIST

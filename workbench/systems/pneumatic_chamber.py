@@ -192,6 +192,18 @@ class PneumaticChambers(LeafSystem):
         self._q_in = _Orifice(inlet_valve, supply.temperature)
         self._q_ex = _Orifice(exhaust_valve, supply.temperature)
         self._same_valves = inlet_valve == exhaust_valve
+        # opening-fraction change per sub-step of the valves' linear ramps (inf: instantaneous)
+        hs = h / substeps
+        t_open = np.concatenate(
+            [np.full(n, inlet_valve.opening_time), np.full(n, exhaust_valve.opening_time)]
+        )
+        t_close = np.concatenate(
+            [np.full(n, inlet_valve.closing_time), np.full(n, exhaust_valve.closing_time)]
+        )
+        self._rate_open = np.where(t_open > 0.0, hs / np.where(t_open > 0.0, t_open, 1.0), np.inf)
+        self._rate_close = np.where(
+            t_close > 0.0, hs / np.where(t_close > 0.0, t_close, 1.0), np.inf
+        )
 
         self._command_port = self.DeclareVectorInputPort("valve_command", 2 * n)
         self._angle_port = self.DeclareVectorInputPort("joint_angle", n)
@@ -366,14 +378,7 @@ class PneumaticChambers(LeafSystem):
             v_pred = context.get_discrete_state(self._volume_index).value()
             p = p * (v_pred / v_k) ** n_poly
         want = cmd > 0.5
-        t_open = np.concatenate(
-            [np.full(n, self._inlet.opening_time), np.full(n, self._exhaust.opening_time)]
-        )
-        t_close = np.concatenate(
-            [np.full(n, self._inlet.closing_time), np.full(n, self._exhaust.closing_time)]
-        )
-        rate_open = np.where(t_open > 0.0, hs / np.where(t_open > 0.0, t_open, 1.0), np.inf)
-        rate_close = np.where(t_close > 0.0, hs / np.where(t_close > 0.0, t_close, 1.0), np.inf)
+        rate_open, rate_close = self._rate_open, self._rate_close
         dv = self._kappa * theta_dot * hs
         mass = np.zeros(n)
         for j in range(k):

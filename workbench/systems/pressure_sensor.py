@@ -15,6 +15,8 @@ direct feedthrough).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from pydrake.systems.framework import (
     Context,
@@ -27,6 +29,11 @@ from pydrake.systems.framework import (
 from workbench.params.pneumatics import PressureSensorParams
 
 __all__ = ["PressureSensor"]
+
+
+#: Samples per block of noise draws (one generator per block: drawing per sample costs more
+#: than the rest of the update).
+NOISE_BLOCK = 1024
 
 
 class PressureSensor(LeafSystem):
@@ -50,7 +57,7 @@ class PressureSensor(LeafSystem):
     Args:
         params: PressureSensorParams shared by all channels.
         num_channels: n >= 1.
-        seed: integer >= 0 seeding the noise (sample k uses the generator of (seed, k)).
+        seed: integer >= 0 seeding the noise (sample k: :meth:`noise`).
     """
 
     def __init__(
@@ -112,8 +119,16 @@ class PressureSensor(LeafSystem):
         return int(context.get_discrete_state(self._sample_index).value()[0])
 
     def noise(self, k: int) -> np.ndarray:
-        """(n) the standard-normal draws of sample k (the generator of (seed, k))."""
-        return np.random.default_rng((self._seed, int(k))).standard_normal(self._n)
+        """(n) the standard-normal draws of sample k: row k mod NOISE_BLOCK of the block
+        drawn by the generator of (seed, k // NOISE_BLOCK) (a pure function of seed and k)."""
+        block, row = divmod(int(k), NOISE_BLOCK)
+        return self._noise_block(block)[row]
+
+    @functools.lru_cache(maxsize=2)  # noqa: B019 (a pure function of (seed, block); 2 blocks)
+    def _noise_block(self, block: int) -> np.ndarray:
+        draws = np.random.default_rng((self._seed, block)).standard_normal((NOISE_BLOCK, self._n))
+        draws.setflags(write=False)
+        return draws
 
     def reading(self, pressure: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(y_k, saturated) for true gauge pressures ``pressure`` (n) [Pa] at sample k."""

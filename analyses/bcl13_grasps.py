@@ -1,0 +1,131 @@
+"""BCL-13: the mango and the 700 g water bottle handed to the hand and held (002 §III-B,
+Fig. 10, Fig. 11h).
+
+Thin script: ``workbench.rigs.bcl13_grasp`` (hand-over, gesture, let go, hold) on the full
+pipeline. The paper reports 100 % mango grasps in the best tracking region and a 700 g bottle
+"firmly grasped" by the fist command.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from workbench.analyses import main
+from workbench.params.bcl13_objects import MANGO, WATER_BOTTLE
+from workbench.rigs.bcl13_grasp import SLIP_LIMIT, run_grasp
+from workbench.runs import Run
+
+NAME = "bcl13-grasps"
+TITLE = "BCL-13: handed-over mango and 700 g water bottle, grasped by gesture and held"
+REPRODUCES = "002 §III-B Fig. 10 (mango, 100 %) and Fig. 11(h) (700 g bottle held by the fist)"
+DESCRIPTION = "Hand-over, grasp gesture, let go; held = the object stays within 10 mm."
+ORDER = 83
+
+
+def run(run: Run) -> None:
+    cases = [("mango", MANGO, "mango"), ("water bottle", WATER_BOTTLE, "fist")]
+    if not run.quick:
+        cases.append(("mango", MANGO, "fist"))
+        for d in (0.03, 0.04, 0.05):  # [m] 700 g cylinders thinner than the bottle
+            thin = dataclasses.replace(
+                WATER_BOTTLE, name=f"cylinder_{d * 1e3:.0f}mm", size=(d, 0.21)
+            )
+            cases.append((f"700 g cylinder {d * 1e3:.0f} mm", thin, "fist"))
+    seeds = [run.seed] if run.quick else [run.seed + k for k in range(3)]
+    rows = []
+    traces = []
+    for label, obj, gesture in cases:
+        for seed in seeds:
+            result = run_grasp(obj, gesture, seed=seed)
+            f = result.hand_force_palm
+            rows.append(
+                {
+                    "object": label,
+                    "gesture": gesture,
+                    "mass_kg": obj.mass,
+                    "seed": seed,
+                    "held": result.held,
+                    "slip_m": result.slip,
+                    "hand_force_x_N": f[0],
+                    "hand_force_y_N": f[1],
+                    "hand_force_z_N": f[2],
+                    "weight_N": obj.mass * 9.81,
+                }
+            )
+            if seed == seeds[0]:
+                traces.append((label, gesture, result))
+    table = pd.DataFrame(rows)
+    run.table(table, "grasps", "Per case and seed: held, slip and the hand's net force on the "
+              "object just before it is let go (palm frame P).")  # fmt: skip
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+    for label, gesture, result in traces:
+        log = result.log
+        assert log.object_position is not None
+        t = log.time - result.release_time
+        sink = log.object_position[:, 2] - np.interp(result.release_time, log.time,
+                                                     log.object_position[:, 2])  # fmt: skip
+        keep = (t > -1.0) & (t < 0.6)
+        ax1.plot(t[keep], 1e3 * sink[keep], label=f"{label} ({gesture})")
+    ax1.axvline(0.0, color="k", lw=0.8)
+    ax1.axhline(-1e3 * SLIP_LIMIT, color="r", ls=":", lw=0.8, label="held limit")
+    ax1.set_xlabel("time after the object is let go [s]")
+    ax1.set_ylabel("object height change [mm]")
+    ax1.set_ylim(-300, 20)
+    ax1.legend(fontsize=7)
+    first = table[table.seed == seeds[0]]
+    x = np.arange(len(first))
+    for k, (axis, color) in enumerate((("x", "tab:red"), ("y", "tab:green"), ("z", "tab:blue"))):
+        ax2.bar(x + (k - 1) * 0.25, first[f"hand_force_{axis}_N"], width=0.25, color=color,
+                label=f"{axis}_P")  # fmt: skip
+    ax2.set_xticks(x, [f"{o}\n({g})" for o, g in zip(first.object, first.gesture, strict=True)],
+                   fontsize=6)  # fmt: skip
+    ax2.set_ylabel("hand's net force on the object before release [N]")
+    ax2.axhline(0.0, color="k", lw=0.6)
+    ax2.legend(fontsize=7)
+    run.figure(fig, "grasps",
+               "Left: the object's height after the operator lets go. Right: the unbalanced "
+               "force the hand exerts on it just before (x_P palm normal, z_P toward the "
+               "fingers): a grasp that holds needs it near zero.")  # fmt: skip
+    plt.close(fig)
+    mango = table[(table.object == "mango") & (table.gesture == "mango")]
+    bottle = table[(table.object == "water bottle")]
+    for quantity, rows_, source in (
+        ("mango grasp success (whole-hand wrap)", mango,
+         "002 §III-B Fig. 10: 'success rate of mango grasping was 100%'"),
+        ("700 g water bottle held by the fist", bottle,
+         "002 §III-B Fig. 11(h): 'Up to 700g water bottle can be firmly grasped'"),
+    ):  # fmt: skip
+        run.compare(
+            quantity=quantity,
+            measured=100 * float(rows_.held.mean()),
+            paper=100.0,
+            unit="%",
+            kind="approx",
+            tolerance=0.0,
+            role="reproduced",
+            source=source,
+        )
+    worst = first.assign(norm=np.hypot(first.hand_force_x_N, first.hand_force_z_N))
+    run.note(
+        "Neither object is held after the hand-over. The hand's net force before release "
+        "shows why: it does not balance (largest in-plane |F| "
+        f"{worst.norm.max():.1f} N against weights of {first.weight_N.min():.1f}-"
+        f"{first.weight_N.max():.1f} N), so letting go pushes the object out of the hand. In this "
+        "model the fingers (92 mm, human-sized) cannot reach past the centre of a 65-100 mm "
+        "object seated against a flat palm, the pressure limit stops each joint at 81 % of its "
+        "range, and the palm has no thenar/hypothenar relief: the fist is a claw, not a cage. "
+        "The paper's hand, its soft finger pads and conforming wrap are not reproduced here."
+        if not table.held.any()
+        else "Some grasps hold; see the table."
+    )
+
+
+if __name__ == "__main__":
+    main(NAME)
