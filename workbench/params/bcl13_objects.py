@@ -4,9 +4,10 @@
 heaviest object held, with the fist command. Sizes, friction and compliance are stand-ins:
 
 * ``MANGO`` (002 Fig. 10, the whole-hand and pinch grasps): ASSUMPTION, a medium mango
-  (e.g. Ataulfo/Tommy Atkins, 200-300 g, about 10 x 7 x 7 cm) as an ellipsoid of 100 x 70 x
-  70 mm, 250 g; a ripe fruit's skin is compliant: point-contact stiffness 3000 N/m (a 1 N
-  fingertip load indents it 0.3 mm) and waxy-skin-on-silicone friction 0.6.
+  (e.g. Ataulfo/Tommy Atkins, 200-300 g, about 10 x 7 x 7 cm) as an ellipsoid of 70 x 70 x
+  100 mm (long axis z_O: across the palm when handed over), 250 g; a ripe fruit's skin is
+  compliant: point-contact stiffness 3000 N/m (a 1 N fingertip load indents it 0.3 mm) and
+  waxy-skin-on-silicone friction 0.6.
 * ``WATER_BOTTLE`` (002 Fig. 11h): 700 g total (the paper's figure); ASSUMPTION a 0.7 l PET
   bottle of 65 mm diameter and 210 mm height (a 65 mm cylinder holds 0.70 l in 211 mm), rigid
   when full and closed; PET on silicone friction 0.6 (silicone rubber on smooth plastics:
@@ -22,7 +23,7 @@ __all__ = ["BCL13_OBJECTS", "MANGO", "WATER_BOTTLE"]
 MANGO = ObjectSpec(
     name="mango",
     shape="ellipsoid",
-    size=(0.100, 0.070, 0.070),  # [m] ASSUMPTION (module docstring)
+    size=(0.070, 0.070, 0.100),  # [m] ASSUMPTION (module docstring); long axis z_O
     mass=0.250,  # [kg] ASSUMPTION
     friction=0.6,
     stiffness=3000.0,  # [N/m] ASSUMPTION: ripe fruit skin

@@ -15,8 +15,6 @@ direct feedthrough).
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 from pydrake.systems.framework import (
     Context,
@@ -27,13 +25,9 @@ from pydrake.systems.framework import (
 )
 
 from workbench.params.pneumatics import PressureSensorParams
+from workbench.systems.sample_noise import SampleNoise
 
 __all__ = ["PressureSensor"]
-
-
-#: Samples per block of noise draws (one generator per block: drawing per sample costs more
-#: than the rest of the update).
-NOISE_BLOCK = 1024
 
 
 class PressureSensor(LeafSystem):
@@ -74,6 +68,7 @@ class PressureSensor(LeafSystem):
         self._p = params
         self._n = n = num_channels
         self._seed = seed
+        self._noise = SampleNoise(seed, n)
         y0 = np.clip(np.zeros(n), params.range_low, params.range_high)
         self._pressure_port = self.DeclareVectorInputPort("chamber_pressure", n)
         self._reading_index = self.DeclareDiscreteState(y0)
@@ -119,16 +114,9 @@ class PressureSensor(LeafSystem):
         return int(context.get_discrete_state(self._sample_index).value()[0])
 
     def noise(self, k: int) -> np.ndarray:
-        """(n) the standard-normal draws of sample k: row k mod NOISE_BLOCK of the block
-        drawn by the generator of (seed, k // NOISE_BLOCK) (a pure function of seed and k)."""
-        block, row = divmod(int(k), NOISE_BLOCK)
-        return self._noise_block(block)[row]
-
-    @functools.lru_cache(maxsize=2)  # noqa: B019 (a pure function of (seed, block); 2 blocks)
-    def _noise_block(self, block: int) -> np.ndarray:
-        draws = np.random.default_rng((self._seed, block)).standard_normal((NOISE_BLOCK, self._n))
-        draws.setflags(write=False)
-        return draws
+        """(n) the standard-normal draws of sample k (:class:`SampleNoise`: a pure function of
+        the seed and k)."""
+        return self._noise(k)
 
     def reading(self, pressure: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(y_k, saturated) for true gauge pressures ``pressure`` (n) [Pa] at sample k."""
