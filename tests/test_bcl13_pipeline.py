@@ -192,6 +192,34 @@ def test_run_rejects_a_bad_duration() -> None:
         run_teleoperation(_stream((FLAT, 0.1, 1)), duration=-1.0)
 
 
+def test_chamber_substeps_converge_for_the_smallest_bcl13_chamber() -> None:
+    """CHAMBER_SUBSTEPS (2 per 1 ms) against 8 on the fastest chamber (distal, 2.5 ml): the
+    inlet held open from 0 Pa for 40 ms, then closed; pressures agree within 1 kPa (0.7 % of
+    the 150 kPa range; measured 0.47 kPa)."""
+    from workbench.grippers.bcl13 import CHAMBER_SUBSTEPS, CHAMBER_TIME_STEP
+    from workbench.systems.pneumatic_chamber import PneumaticChambers
+
+    j = int(np.argmin(P.dead_volume))
+    traces = []
+    for substeps in (CHAMBER_SUBSTEPS, 8):
+        chamber = PneumaticChambers(
+            [P.dead_volume[j]], [P.torque_per_pressure[j]], time_step=CHAMBER_TIME_STEP,
+            substeps=substeps,
+        )  # fmt: skip
+        context = chamber.CreateDefaultContext()
+        chamber.get_joint_angle_input_port().FixValue(context, [0.3])
+        chamber.get_joint_velocity_input_port().FixValue(context, [0.0])
+        trace = []
+        for k in range(60):
+            chamber.get_valve_command_input_port().FixValue(context, [float(k < 40), 0.0])
+            update = chamber.EvalUniquePeriodicDiscreteUpdate(context)  # one 1 ms step
+            context.get_mutable_discrete_state().SetFrom(update)
+            trace.append(chamber.get_chamber_pressure_output_port().Eval(context)[0])
+        traces.append(np.array(trace))
+    assert traces[1][39] > 100e3  # the chamber did fill (toward the 200 kPa supply)
+    np.testing.assert_allclose(traces[0], traces[1], atol=1e3)
+
+
 # --- the small systems ------------------------------------------------------------------------
 
 

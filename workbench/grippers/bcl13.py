@@ -349,7 +349,7 @@ class BCL13Config:
 
 
 #: Chamber sub-steps per 1 ms update (0.5 ms: the fill of a 2.5 ml chamber takes ~25 ms;
-#: tests/test_bcl13_pipeline.py checks the pressure trace against 8 sub-steps).
+#: tests/test_bcl13_pipeline.py checks the fill against 8 sub-steps).
 CHAMBER_SUBSTEPS = 2
 #: [s] chamber update period.
 CHAMBER_TIME_STEP = 1e-3
@@ -394,7 +394,7 @@ def saturation_limit(config: BCL13Config) -> float:
         dp/dt = n R T mdot(p_supply -> p) / V,   V >= V0 (theta >= 0, the smallest volume),
 
     (ISO 6358 mdot, params.pneumatics; a joint pushed back by contact, theta_dot < 0, would add
-    -n p kappa theta_dot / V: neglected, the joints settle before the limit is reached). The
+    -n p kappa theta_dot / V: neglected, so the bound is for joints at rest or closing). The
     limit is max_pressure - max_j(dp/dt at max_pressure) d, a bound, not an estimate (the valve
     ramp halves the flow in its closing time).
     """

@@ -49,9 +49,10 @@ i.e. k (0.79, 0.87, 0.82) rad; the thumb, whose human range is short, is assumed
 it (deflections 0.44, 0.52, 0.70 rad). So k >= tau_req / deflection: fingers (0.26, 0.10, 0.022),
 thumb (0.44, 0.20, 0.037) N m/rad; the values below round these up (margin 1.0-1.4). The
 opposition joint B-13 must hold the thumb's 3 x 1.72 N against it at ~30 mm from its axis:
-0.15 N m at half its range (0.61 rad): k >= 0.25 N m/rad. Gravity sag with these k (palm
-horizontal facing down, half pressure, the link masses below): at most 1.5 deg (measured through
-Drake in ``tests/test_bcl13_model.py``).
+0.15 N m at half its range (1.05 rad): k >= 0.14 N m/rad (0.35 used: it also keeps the opposed
+thumb's gravity sag below 2 deg). Gravity sag with these k (palm horizontal facing down, half
+pressure, the link masses below): below 2 deg, the largest on B-13 (measured through Drake in
+``tests/test_bcl13_model.py``).
 
 This module imports nothing of the workbench but :mod:`workbench.params.domain` (bottom layer).
 """
@@ -144,7 +145,9 @@ _LENGTHS = (
     0.020,  # B-13 thumb base arm: opposition axis to the thumb CMC flexion axis (ASSUMPTION)
 )
 #: [rad] human active flexion ranges (AAOS 1965, as workbench.params.hand_kinematics): thumb CMC
-#: 50, MCP 60, IP 80 deg; finger MCP 90, PIP 100, DIP 80 deg; thumb palmar abduction 70 deg.
+#: 50, MCP 60, IP 80 deg; finger MCP 90, PIP 100, DIP 80 deg. B-13: 120 deg about the opposition
+#: axis of workbench.grippers.bcl13_model (the turn that brings the thumb from beside the palm
+#: to the palm normal; the human's 70 deg of palmar abduction, L-4, maps onto it).
 _UPPER = _b((50 * _DEG, 60 * _DEG, 80 * _DEG), (90 * _DEG, 100 * _DEG, 80 * _DEG), 120 * _DEG)
 #: [N m/rad] joint stiffness from the fist estimate (module docstring), rounded up.
 _STIFFNESS = _b((0.45, 0.22, 0.04), (0.30, 0.12, 0.03), 0.35)
@@ -200,8 +203,8 @@ class BCL13Params:
         high=math.pi,
         low_open=True,
         source="002 §II-A ('can reach a human finger's workspace'): human active flexion ranges, "
-        "AAOS 1965 (thumb CMC 50, MCP 60, IP 80; finger MCP 90, PIP 100, DIP 80; palmar "
-        "abduction 70 deg), as workbench.params.hand_kinematics",
+        "AAOS 1965 (thumb CMC 50, MCP 60, IP 80; finger MCP 90, PIP 100, DIP 80 deg), as "
+        "workbench.params.hand_kinematics; B-13 120 deg: the opposition turn of bcl13_model",
     )
     rest_angle: tuple[float, ...] = _per_joint(
         (0.0,) * JOINT_COUNT,
