@@ -37,8 +37,7 @@ _FINGERS = (
 
 def run(run: Run) -> None:
     syn = demo_recording(seed=run.seed)
-    duration = 9.0 if run.quick else None  # quick: up to the end of the index-middle gesture
-    log = run_teleoperation(syn.recording, duration=duration)
+    log = run_teleoperation(syn.recording)  # the whole demo, quick too (fist and stop included)
     run.record_params("demo", {"script": DEMO_SCRIPT, "duration_s": log.duration})
     labels = joint_labels()
     deg = np.degrees

@@ -56,7 +56,7 @@ def run(run: Run) -> None:
                     "hand_force_x_N": f[0],
                     "hand_force_y_N": f[1],
                     "hand_force_z_N": f[2],
-                    "weight_N": obj.mass * 9.81,
+                    "weight_N": result.weight,
                 }
             )
             if seed == seeds[0]:
@@ -112,18 +112,19 @@ def run(run: Run) -> None:
             role="reproduced",
             source=source,
         )
-    worst = first.assign(norm=np.hypot(first.hand_force_x_N, first.hand_force_z_N))
+    summary = table.groupby(["object", "gesture"], sort=False).agg(
+        held=("held", "mean"), slip_m=("slip_m", "median"), force_z_N=("hand_force_z_N", "median")
+    )
+    lines = [
+        f"{o} ({g}): held {100 * r.held:.0f} %, median slip {1e3 * r.slip_m:.0f} mm, net push "
+        f"along the fingers {r.force_z_N:+.1f} N"
+        for (o, g), r in summary.iterrows()
+    ]
     run.note(
-        "Neither object is held after the hand-over. The hand's net force before release "
-        "shows why: it does not balance (largest in-plane |F| "
-        f"{worst.norm.max():.1f} N against weights of {first.weight_N.min():.1f}-"
-        f"{first.weight_N.max():.1f} N), so letting go pushes the object out of the hand. In this "
-        "model the fingers (92 mm, human-sized) cannot reach past the centre of a 65-100 mm "
-        "object seated against a flat palm, the pressure limit stops each joint at 81 % of its "
-        "range, and the palm has no thenar/hypothenar relief: the fist is a claw, not a cage. "
-        "The paper's hand, its soft finger pads and conforming wrap are not reproduced here."
-        if not table.held.any()
-        else "Some grasps hold; see the table."
+        "Per case: " + "; ".join(lines) + ". A grasp holds when the hand's net force on the "
+        "object before release is near zero; a residual push along the fingers (z_P < 0: toward "
+        "the wrist) is not opposed by this model's flat palm and lateral thumb, and the object "
+        "slides out along the palm when let go."
     )
 
 

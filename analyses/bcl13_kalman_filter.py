@@ -35,7 +35,7 @@ ORDER = 80
 def run(run: Run) -> None:
     sweep = (1e3, 1e4, 1e5, 1e6) if run.quick else (1e2, 1e3, 1e4, 1e5, 1e6, 1e7)
     study = filter_study(seed=run.seed, sigma2_values=sweep)
-    K, P = steady_state_gain(PAPER_DT, PAPER_SIGMA2, PAPER_R)
+    K, _ = steady_state_gain(PAPER_DT, PAPER_SIGMA2, PAPER_R)
     gain = white_noise_gain()
     run.record_params(
         "kalman", {"dt_s": PAPER_DT, "sigma2": PAPER_SIGMA2, "R": PAPER_R, "channel": FIG8_CHANNEL}
@@ -93,8 +93,7 @@ def run(run: Run) -> None:
     run.metric("lag of the filtered angle behind the true angle [ms]", study.lag_filtered * 1e3)
     run.note(
         f"Q = sigma^2 [[dt^4/4, dt^3/2], [dt^3/2, dt^2]]: 002 eq. 3 prints '1/t dt^4', a slip for "
-        f"1/4 (G = [dt^2/2, dt] of eq. 2). Steady-state K = ({K[0]:.3f}, {K[1]:.2f} 1/s), "
-        f"posterior position variance {P[0, 0] * PAPER_R / (P[0, 0] + PAPER_R):.4f} rad^2. "
+        f"1/4 (G = [dt^2/2, dt] of eq. 2). Steady-state K = ({K[0]:.3f}, {K[1]:.2f} 1/s). "
         f"The filter keeps {(study.noise_filtered / study.noise_raw) ** 2:.3f} of the tracker's "
         f"jitter variance (white-noise theory {gain:.3f}) and lags the true angle by "
         f"{study.lag_filtered * 1e3:.0f} ms; RMS error vs the truth {deg(study.rms_raw):.2f} deg "

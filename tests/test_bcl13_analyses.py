@@ -64,9 +64,15 @@ def test_grasps_report_the_disagreement(session: Path) -> None:
     run_dir, summary = _run(session, "bcl13-grasps")
     rows = {r["quantity"]: r for r in summary["comparisons"]}
     bottle = rows["700 g water bottle held by the fist"]
-    assert bottle["paper"] == 100.0 and bottle["unit"] == "%"
     table = pd.read_csv(run_dir / "grasps.csv")
     assert set(table.object) >= {"mango", "water bottle"}
-    # held is decided from the slip (SLIP_LIMIT 10 mm), whichever way it comes out
-    assert (table.held == (table.slip_m < 0.01)).all()
+    # the comparison reports the measured held fraction, and its verdict follows from it
+    held = 100.0 * table[table.object == "water bottle"].held.mean()
+    assert bottle["measured"] == held
+    assert bottle["verdict"] == ("agrees" if held == 100.0 else "disagrees")
+    # the fist does not drop the 700 g bottle: it holds or slides slowly along the palm
+    # (measured 17.6 mm in the 1.5 s hold: beyond the 10 mm "held" limit, far from a fall)
+    bottle_slip = table[table.object == "water bottle"].slip_m
+    assert (bottle_slip < 0.05).all()
+    assert table[["hand_force_x_N", "hand_force_y_N", "hand_force_z_N"]].notna().all().all()
     assert (run_dir / "grasps.png").stat().st_size > 20_000

@@ -49,9 +49,12 @@ def test_labels_and_default_numbers() -> None:
     assert joint_labels() == tuple(f"B-{i}" for i in range(1, 14))
     # 200 g palm + thumb 16 + 12 + 8 + 3 fingers x (15 + 10 + 6) + 10 g thumb base
     assert P.total_mass == pytest.approx(0.339, abs=1e-12)
-    assert P.max_pressure == 150e3
-    # the no-load reach at max pressure is the upper limit: kappa = k (upper - rest) / p_max
-    np.testing.assert_allclose(KAPPA * P.max_pressure / K + REST, UPPER, rtol=1e-12)
+    assert P.max_pressure == 150e3 and P.operating_pressure == 110e3
+    # the no-load reach at the operating pressure is the upper limit: kappa = k (upper - rest)
+    # / p_op
+    np.testing.assert_allclose(KAPPA * P.operating_pressure / K + REST, UPPER, rtol=1e-12)
+    with pytest.raises(ValueError, match="operating_pressure"):
+        dataclasses.replace(P, operating_pressure=160e3)
     # distal joints are softer and weaker than proximal ones, on every digit
     for idx in ((0, 1, 2), (3, 4, 5), (6, 7, 8), (9, 10, 11)):
         assert K[idx[0]] > K[idx[1]] > K[idx[2]]
@@ -60,8 +63,9 @@ def test_labels_and_default_numbers() -> None:
 
 def test_fist_torque_holds_the_700_g_bottle() -> None:
     """The docstring's estimate: 12 contacts of 1.72 N need (0.20, 0.09, 0.018) N m on a finger
-    and (0.19, 0.105, 0.026) N m on the thumb; at max pressure blocked by the 65 mm bottle at
-    (45, 50, 33) deg (fingers) / half the range (thumb) the joints still give k (upper - theta)."""
+    and (0.19, 0.105, 0.026) N m on the thumb; at the operating pressure (the least the fist
+    commands) blocked by the 65 mm bottle at (45, 50, 33) deg (fingers) / half the range
+    (thumb) the joints still give k (upper - theta)."""
     weight = 0.7 * 9.81
     per_contact = 1.5 * weight / 0.5 / 12  # safety 1.5, mu = 0.5, 4 digits x 3 phalanges
     assert per_contact == pytest.approx(1.717, abs=1e-3)
@@ -76,18 +80,18 @@ def test_fist_torque_holds_the_700_g_bottle() -> None:
         theta_b = blocked[digit]
         if theta_b is None:
             theta_b = np.array([45.0, 50.0, 33.0]) * DEG
-        available = KAPPA[idx : idx + 3] * P.max_pressure - K[idx : idx + 3] * theta_b
+        available = KAPPA[idx : idx + 3] * P.operating_pressure - K[idx : idx + 3] * theta_b
         required = per_contact * np.array(arms[digit])
         assert np.all(available >= required), (digit, available, required)
 
 
 def test_equilibrium_and_pressure_are_inverse() -> None:
-    p = np.linspace(0.0, P.max_pressure, 7)[:, None] * np.ones(13)
+    p = np.linspace(0.0, P.operating_pressure, 7)[:, None] * np.ones(13)
     theta = equilibrium_angle(P, p)
     assert theta.shape == (7, 13)
     np.testing.assert_allclose(theta[0], REST)
-    np.testing.assert_allclose(theta[-1], UPPER, rtol=1e-12)  # max pressure: the upper limit
-    np.testing.assert_allclose(theta[3], REST + KAPPA * 75e3 / K)  # hand calculation
+    np.testing.assert_allclose(theta[-1], UPPER, rtol=1e-12)  # operating pressure: upper limit
+    np.testing.assert_allclose(theta[3], REST + KAPPA * 55e3 / K)  # hand calculation
     np.testing.assert_allclose(pressure_for_angle(P, theta), p, rtol=1e-12, atol=1e-9)
 
 
@@ -100,7 +104,8 @@ def test_pressure_saturates_and_nan_passes_through() -> None:
     assert np.isnan(p[5]) and np.sum(np.isnan(p)) == 1
     assert np.all(p[np.isfinite(p)][1:] == P.max_pressure)  # saturation filter (002 §II-C)
     over = equilibrium_angle(P, np.full(13, 2 * P.max_pressure))
-    np.testing.assert_allclose(over, UPPER, rtol=1e-12)  # pressure clipped, not extrapolated
+    # pressure clipped at the bearable max_pressure, not extrapolated
+    np.testing.assert_allclose(over, REST + KAPPA * P.max_pressure / K, rtol=1e-12)
 
 
 @pytest.mark.parametrize("bad", [np.zeros(12), np.zeros((3, 14)), 0.0])
@@ -311,11 +316,11 @@ def _settle(
 X_PALM_DOWN = RigidTransform(RollPitchYaw(0.0, math.pi / 2, 0.0), [0.0, 0.0, 0.3])
 
 
-def test_max_pressure_reaches_the_upper_limits_without_load() -> None:
+def test_operating_pressure_reaches_the_upper_limits_without_load() -> None:
     _, _, q, v = _settle(
-        np.full(13, P.max_pressure), RigidTransform(), gravity=False, contact=False
+        np.full(13, P.operating_pressure), RigidTransform(), gravity=False, contact=False
     )
-    np.testing.assert_allclose(q, UPPER, atol=2e-3)  # at the limit: rest + kappa p_max / k
+    np.testing.assert_allclose(q, UPPER, atol=2e-3)  # at the limit: rest + kappa p_op / k
     assert np.max(np.abs(v)) < 1e-3
 
 
@@ -330,7 +335,7 @@ def test_max_pressure_fist_closes_on_itself() -> None:
 
 
 def test_half_pressure_equilibrium_matches_the_static_relation() -> None:
-    p = np.full(13, 0.5 * P.max_pressure)
+    p = np.full(13, 0.5 * P.operating_pressure)
     _, _, q, _ = _settle(p, RigidTransform(), gravity=False, contact=False)
     np.testing.assert_allclose(q, equilibrium_angle(P, p), atol=1e-4)
     np.testing.assert_allclose(q, UPPER / 2, atol=1e-4)
@@ -338,8 +343,8 @@ def test_half_pressure_equilibrium_matches_the_static_relation() -> None:
 
 def test_gravity_sag_is_small_and_as_predicted() -> None:
     """Palm down, half pressure: Drake's equilibrium solves k (q - rest) = kappa p + tau_g(q);
-    the sag tau_g / k stays below 2 deg on every joint (measured: at most 1.5 deg, B-1)."""
-    p = np.full(13, 0.5 * P.max_pressure)
+    the sag tau_g / k stays below 2 deg on every joint (the largest on B-13)."""
+    p = np.full(13, 0.5 * P.operating_pressure)
     plant, context, q, _ = _settle(p, X_PALM_DOWN, gravity=True, seconds=1.5, contact=False)
     tau_g = plant.CalcGravityGeneralizedForces(context)[_b_rows(plant)]
     np.testing.assert_allclose(K * (q - REST), KAPPA * p + tau_g, atol=2e-5)

@@ -366,3 +366,35 @@ def test_controller_rejects_bad_params() -> None:
         PressureController(num_joints=0)
     with pytest.raises(ValueError, match="dead_band"):
         dataclasses.replace(PressureControllerParams(), dead_band=-1.0)
+
+
+@pytest.mark.parametrize(
+    ("valve", "theta_dot", "initial", "settles_at"),
+    [
+        # exhaust open while the joint opens the chamber (V grows): air flows back in from the
+        # atmosphere, the chamber returns to 0 gauge instead of staying below it
+        ("exhaust", 2.0, 0.0, "atmosphere"),
+        # inlet open while the joint squeezes the chamber: air flows back into the supply
+        ("inlet", -2.0, 200e3, "supply"),
+    ],
+)
+def test_open_valves_let_air_flow_back(
+    valve: str, theta_dot: float, initial: float, settles_at: str
+) -> None:
+    supply = PneumaticSupply()
+    ch = PneumaticChambers([V0], [KAPPA], supply=supply, initial_pressure=initial)
+    context = ch.CreateDefaultContext()
+    ch.get_valve_command_input_port().FixValue(context, [valve == "inlet", valve == "exhaust"])
+    theta = THETA
+    for _ in range(200):  # 0.2 s of motion, then 0.2 s at rest
+        ch.get_joint_angle_input_port().FixValue(context, [theta])
+        ch.get_joint_velocity_input_port().FixValue(context, [theta_dot])
+        context.get_mutable_discrete_state().SetFrom(ch.EvalUniquePeriodicDiscreteUpdate(context))
+        theta += theta_dot * 1e-3
+    ch.get_joint_velocity_input_port().FixValue(context, [0.0])
+    for _ in range(200):
+        ch.get_joint_angle_input_port().FixValue(context, [theta])
+        context.get_mutable_discrete_state().SetFrom(ch.EvalUniquePeriodicDiscreteUpdate(context))
+    p = ch.get_chamber_pressure_output_port().Eval(context)[0]
+    target = 0.0 if settles_at == "atmosphere" else supply.supply_pressure
+    assert abs(p - target) < 100.0  # [Pa]

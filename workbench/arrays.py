@@ -6,8 +6,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 
-def readonly(values: ArrayLike) -> np.ndarray:
-    """A read-only float copy of ``values``, for frozen result dataclasses."""
-    array = np.array(values, dtype=float)
+def readonly(values: ArrayLike, dtype: type = float) -> np.ndarray:
+    """A read-only copy of ``values`` (float by default), for frozen result dataclasses."""
+    array = np.array(values, dtype=dtype)
     array.setflags(write=False)
     return array

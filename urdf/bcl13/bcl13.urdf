@@ -50,13 +50,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-13: palm thumb opposition; kappa = 4.887e-06 m^3, k = 0.35 N m/rad -->
+  <!-- B-13: palm thumb opposition; kappa = 6.664e-06 m^3, k = 0.35 N m/rad -->
   <joint name="B13_thumb_opposition" type="revolute">
     <parent link="palm"/>
     <child link="thumb_base"/>
     <origin xyz="0 0.048 0.03"/>
     <axis xyz="-0.577350269190 0.577350269190 -0.577350269190"/>
-    <limit lower="0" upper="2.09439510239" effort="0.733038285838" velocity="20"/>
+    <limit lower="0" upper="2.09439510239" effort="0.999597662506" velocity="20"/>
     <dynamics damping="0.0175"/>
   </joint>
   <link name="thumb_link1">
@@ -81,13 +81,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-1: thumb CMC flexion; kappa = 2.618e-06 m^3, k = 0.45 N m/rad -->
+  <!-- B-1: thumb CMC flexion; kappa = 3.57e-06 m^3, k = 0.45 N m/rad -->
   <joint name="B1_thumb_cmc" type="revolute">
     <parent link="thumb_base"/>
     <child link="thumb_link1"/>
     <origin xyz="0 0 0.02"/>
     <axis xyz="0.894427191000 0.447213595500 0"/>
-    <limit lower="0" upper="0.872664625997" effort="0.392699081699" velocity="20"/>
+    <limit lower="0" upper="0.872664625997" effort="0.535498747771" velocity="20"/>
     <dynamics damping="0.0225"/>
   </joint>
   <link name="thumb_link2">
@@ -112,13 +112,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-2: thumb MCP flexion; kappa = 1.536e-06 m^3, k = 0.22 N m/rad -->
+  <!-- B-2: thumb MCP flexion; kappa = 2.094e-06 m^3, k = 0.22 N m/rad -->
   <joint name="B2_thumb_mcp" type="revolute">
     <parent link="thumb_link1"/>
     <child link="thumb_link2"/>
     <origin xyz="0 0 0.048"/>
     <axis xyz="0.894427191000 0.447213595500 0"/>
-    <limit lower="0" upper="1.0471975512" effort="0.230383461263" velocity="20"/>
+    <limit lower="0" upper="1.0471975512" effort="0.314159265359" velocity="20"/>
     <dynamics damping="0.011"/>
   </joint>
   <link name="thumb_link3">
@@ -143,13 +143,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-3: thumb IP flexion; kappa = 3.723e-07 m^3, k = 0.04 N m/rad -->
+  <!-- B-3: thumb IP flexion; kappa = 5.077e-07 m^3, k = 0.04 N m/rad -->
   <joint name="B3_thumb_ip" type="revolute">
     <parent link="thumb_link2"/>
     <child link="thumb_link3"/>
     <origin xyz="0 0 0.037"/>
     <axis xyz="0.894427191000 0.447213595500 0"/>
-    <limit lower="0" upper="1.3962634016" effort="0.0558505360638" velocity="20"/>
+    <limit lower="0" upper="1.3962634016" effort="0.0761598219052" velocity="20"/>
     <dynamics damping="0.002"/>
   </joint>
   <link name="index_link1">
@@ -174,13 +174,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-4: index MCP flexion; kappa = 3.142e-06 m^3, k = 0.3 N m/rad -->
+  <!-- B-4: index MCP flexion; kappa = 4.284e-06 m^3, k = 0.3 N m/rad -->
   <joint name="B4_index_mcp" type="revolute">
     <parent link="palm"/>
     <child link="index_link1"/>
     <origin xyz="0 0.023 0.095"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.57079632679" effort="0.471238898038" velocity="20"/>
+    <limit lower="0" upper="1.57079632679" effort="0.642598497325" velocity="20"/>
     <dynamics damping="0.015"/>
   </joint>
   <link name="index_link2">
@@ -205,13 +205,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-5: index PIP flexion; kappa = 1.396e-06 m^3, k = 0.12 N m/rad -->
+  <!-- B-5: index PIP flexion; kappa = 1.904e-06 m^3, k = 0.12 N m/rad -->
   <joint name="B5_index_pip" type="revolute">
     <parent link="index_link1"/>
     <child link="index_link2"/>
     <origin xyz="0 0 0.046"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.74532925199" effort="0.209439510239" velocity="20"/>
+    <limit lower="0" upper="1.74532925199" effort="0.285599332145" velocity="20"/>
     <dynamics damping="0.006"/>
   </joint>
   <link name="index_link3">
@@ -236,13 +236,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-6: index DIP flexion; kappa = 2.793e-07 m^3, k = 0.03 N m/rad -->
+  <!-- B-6: index DIP flexion; kappa = 3.808e-07 m^3, k = 0.03 N m/rad -->
   <joint name="B6_index_dip" type="revolute">
     <parent link="index_link2"/>
     <child link="index_link3"/>
     <origin xyz="0 0 0.027"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.3962634016" effort="0.0418879020479" velocity="20"/>
+    <limit lower="0" upper="1.3962634016" effort="0.0571198664289" velocity="20"/>
     <dynamics damping="0.0015"/>
   </joint>
   <link name="middle_link1">
@@ -267,13 +267,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-7: middle MCP flexion; kappa = 3.142e-06 m^3, k = 0.3 N m/rad -->
+  <!-- B-7: middle MCP flexion; kappa = 4.284e-06 m^3, k = 0.3 N m/rad -->
   <joint name="B7_middle_mcp" type="revolute">
     <parent link="palm"/>
     <child link="middle_link1"/>
     <origin xyz="0 0 0.095"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.57079632679" effort="0.471238898038" velocity="20"/>
+    <limit lower="0" upper="1.57079632679" effort="0.642598497325" velocity="20"/>
     <dynamics damping="0.015"/>
   </joint>
   <link name="middle_link2">
@@ -298,13 +298,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-8: middle PIP flexion; kappa = 1.396e-06 m^3, k = 0.12 N m/rad -->
+  <!-- B-8: middle PIP flexion; kappa = 1.904e-06 m^3, k = 0.12 N m/rad -->
   <joint name="B8_middle_pip" type="revolute">
     <parent link="middle_link1"/>
     <child link="middle_link2"/>
     <origin xyz="0 0 0.051"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.74532925199" effort="0.209439510239" velocity="20"/>
+    <limit lower="0" upper="1.74532925199" effort="0.285599332145" velocity="20"/>
     <dynamics damping="0.006"/>
   </joint>
   <link name="middle_link3">
@@ -329,13 +329,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-9: middle DIP flexion; kappa = 2.793e-07 m^3, k = 0.03 N m/rad -->
+  <!-- B-9: middle DIP flexion; kappa = 3.808e-07 m^3, k = 0.03 N m/rad -->
   <joint name="B9_middle_dip" type="revolute">
     <parent link="middle_link2"/>
     <child link="middle_link3"/>
     <origin xyz="0 0 0.032"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.3962634016" effort="0.0418879020479" velocity="20"/>
+    <limit lower="0" upper="1.3962634016" effort="0.0571198664289" velocity="20"/>
     <dynamics damping="0.0015"/>
   </joint>
   <link name="ring_link1">
@@ -360,13 +360,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-10: ring MCP flexion; kappa = 3.142e-06 m^3, k = 0.3 N m/rad -->
+  <!-- B-10: ring MCP flexion; kappa = 4.284e-06 m^3, k = 0.3 N m/rad -->
   <joint name="B10_ring_mcp" type="revolute">
     <parent link="palm"/>
     <child link="ring_link1"/>
     <origin xyz="0 -0.023 0.095"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.57079632679" effort="0.471238898038" velocity="20"/>
+    <limit lower="0" upper="1.57079632679" effort="0.642598497325" velocity="20"/>
     <dynamics damping="0.015"/>
   </joint>
   <link name="ring_link2">
@@ -391,13 +391,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-11: ring PIP flexion; kappa = 1.396e-06 m^3, k = 0.12 N m/rad -->
+  <!-- B-11: ring PIP flexion; kappa = 1.904e-06 m^3, k = 0.12 N m/rad -->
   <joint name="B11_ring_pip" type="revolute">
     <parent link="ring_link1"/>
     <child link="ring_link2"/>
     <origin xyz="0 0 0.046"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.74532925199" effort="0.209439510239" velocity="20"/>
+    <limit lower="0" upper="1.74532925199" effort="0.285599332145" velocity="20"/>
     <dynamics damping="0.006"/>
   </joint>
   <link name="ring_link3">
@@ -422,13 +422,13 @@
       </drake:proximity_properties>
     </collision>
   </link>
-  <!-- B-12: ring DIP flexion; kappa = 2.793e-07 m^3, k = 0.03 N m/rad -->
+  <!-- B-12: ring DIP flexion; kappa = 3.808e-07 m^3, k = 0.03 N m/rad -->
   <joint name="B12_ring_dip" type="revolute">
     <parent link="ring_link2"/>
     <child link="ring_link3"/>
     <origin xyz="0 0 0.031"/>
     <axis xyz="0 1 0"/>
-    <limit lower="0" upper="1.3962634016" effort="0.0418879020479" velocity="20"/>
+    <limit lower="0" upper="1.3962634016" effort="0.0571198664289" velocity="20"/>
     <dynamics damping="0.0015"/>
   </joint>
   <frame name="thumb_tip" link="thumb_link3" xyz="0 0 0.03" rpy="0 0 0"/>

@@ -346,6 +346,13 @@ class BCL13Config:
                 f"supply pressure {self.supply.supply_pressure:g} Pa must exceed the joints' "
                 f"max_pressure {self.params.max_pressure:g} Pa (gauge)."
             )
+        if saturation_limit(self) < self.params.operating_pressure:
+            raise ValueError(
+                f"the pressure loop's safe limit {saturation_limit(self):g} Pa is below the "
+                f"hand's operating_pressure {self.params.operating_pressure:g} Pa: the joints "
+                "could not reach their upper limits; use faster valves, a faster loop or a "
+                "lower operating pressure."
+            )
 
 
 #: Chamber sub-steps per 1 ms update (0.5 ms: the fill of a 2.5 ml chamber takes ~25 ms;
@@ -386,36 +393,46 @@ def saturation_limit(config: BCL13Config) -> float:
     joints' bearable ``max_pressure`` (002 §II-C: "the maximum input pressure can be restricted
     within the range of bearable pressure").
 
-    After the measured pressure crosses the reference, the inlet stays open for at most the
-    loop delay d = sensor sample period + control period + valve closing time + chamber step
-    (the reading, the decision, the closing ramp, the update that applies it), and the chamber
-    keeps rising at most at the polytropic fill rate with the inlet fully open,
+    After the true pressure crosses the reference, the inlet stays open for at most the loop
+    delay d = sensor sample period + control period + valve closing time + chamber step (the
+    reading, the decision, the closing ramp, the update that applies it), and the sensor may
+    read low by its noise and quantisation, e = 3 sigma + resolution. Meanwhile the chamber
+    rises at most at the polytropic fill rate with the inlet fully open,
 
         dp/dt = n R T mdot(p_supply -> p) / V,   V >= V0 (theta >= 0, the smallest volume),
 
-    (ISO 6358 mdot, params.pneumatics; a joint pushed back by contact, theta_dot < 0, would add
-    -n p kappa theta_dot / V: neglected, so the bound is for joints at rest or closing). The
-    limit is max_pressure - max_j(dp/dt at max_pressure) d, a bound, not an estimate (the valve
-    ramp halves the flow in its closing time).
+    (ISO 6358 mdot, params.pneumatics), fastest at the lowest pressure of the overshoot, the
+    limit itself. So the limit L solves L = max_pressure - e - rate(L) d (a contraction: solved
+    by iteration). A joint pushed back by contact (theta_dot < 0) would add
+    -n p kappa theta_dot / V: neglected, the bound is for joints at rest or closing.
     """
     p, sup = config.params, config.supply
-    mdot = iso6358_mass_flow(
-        sup.supply_absolute, p.max_pressure + sup.atmospheric_pressure, config.valve,
-        sup.temperature,
-    )  # fmt: skip
-    rate = sup.pressure_gain * float(mdot) / np.asarray(p.dead_volume, dtype=float)  # [Pa/s]
+    v_min = float(np.min(p.dead_volume))
+
+    def rate(gauge: float) -> float:  # [Pa/s]
+        mdot = iso6358_mass_flow(
+            sup.supply_absolute, gauge + sup.atmospheric_pressure, config.valve, sup.temperature
+        )
+        return sup.pressure_gain * float(mdot) / v_min
+
     delay = (
         config.sensor.sample_period
         + config.controller.control_period
         + config.valve.closing_time
         + CHAMBER_TIME_STEP
     )
-    limit = p.max_pressure - float(np.max(rate)) * delay
+    reading_error = 3.0 * config.sensor.noise_std + config.sensor.resolution
+    limit = p.max_pressure
+    for _ in range(100):
+        new = p.max_pressure - reading_error - rate(max(limit, 0.0)) * delay
+        if abs(new - limit) < 1.0:  # [Pa]
+            limit = new
+            break
+        limit = new
     if limit <= 0.0:
         raise ValueError(
-            f"the loop delay {delay * 1e3:.1f} ms and fill rate {np.max(rate):.3g} Pa/s leave "
-            f"no pressure below max_pressure = {p.max_pressure:g} Pa; use a slower valve or a "
-            "faster loop."
+            f"the loop delay {delay * 1e3:.1f} ms and the fill rate leave no pressure below "
+            f"max_pressure = {p.max_pressure:g} Pa; use a slower valve or a faster loop."
         )
     return limit
 
@@ -511,6 +528,7 @@ def build_bcl13_diagram(
             limit,  # the fist: the highest reference the saturation filter passes
             tracking_modes=TRACKING_MODES,
             full_pressure_modes=FULL_PRESSURE_MODES,
+            tracking_limit=p.operating_pressure,  # the joints' range end
         )
     )
     builder.Connect(

@@ -31,7 +31,10 @@ by virtual work p dV = tau dtheta, the chamber volume is V = V0 + kappa theta wi
 ``dead_volume``. The soft joint is elastic about ``rest_angle`` (the unpressurised finger
 straightens): tau_elastic = -k (theta - rest) - b thetadot. The no-load static angle is therefore
 theta = rest + kappa p / k (:func:`equilibrium_angle`), and kappa is sized so that
-theta(max_pressure) = ``upper`` exactly: kappa = k (upper - rest) / p_max.
+theta(operating_pressure) = ``upper`` exactly: kappa = k (upper - rest) / p_op. The operating
+pressure (110 kPa) is the highest the pressure loop commands; the joints bear ``max_pressure``
+(150 kPa), and the loop's worst overshoot above its limit fits between the two
+(:func:`workbench.grippers.bcl13.saturation_limit`). The fist estimate below holds at p_op.
 
 Fist torque estimate (sizes the stiffness k, §III-B, Fig. 11h). A 700 g bottle (W = 6.87 N) of
 diameter 65 mm is wrapped by 4 digits (thumb, index, middle, ring), 3 phalanx contacts each, axis
@@ -152,6 +155,7 @@ _UPPER = _b((50 * _DEG, 60 * _DEG, 80 * _DEG), (90 * _DEG, 100 * _DEG, 80 * _DEG
 #: [N m/rad] joint stiffness from the fist estimate (module docstring), rounded up.
 _STIFFNESS = _b((0.45, 0.22, 0.04), (0.30, 0.12, 0.03), 0.35)
 _MAX_PRESSURE = 150e3  # [Pa] gauge, ASSUMPTION (field max_pressure)
+_OPERATING_PRESSURE = 110e3  # [Pa] gauge, ASSUMPTION (field operating_pressure)
 _VISCOUS_TIME = 0.05  # [s] b / k of the silicone joints (ASSUMPTION, field damping)
 
 
@@ -230,15 +234,15 @@ class BCL13Params:
     )
     torque_per_pressure: tuple[float, ...] = _per_joint(
         tuple(
-            k * (hi - rest) / _MAX_PRESSURE
+            k * (hi - rest) / _OPERATING_PRESSURE
             for k, hi, rest in zip(_STIFFNESS, _UPPER, (0.0,) * JOINT_COUNT, strict=True)
         ),
         unit="m^3",
         low=0.0,
         low_open=True,
-        source="ASSUMPTION: kappa = k (upper - rest) / max_pressure, so the unloaded joint "
-        "reaches its upper limit at max_pressure; kappa = dV/dtheta = A r, e.g. 3 cm^2 of "
-        "bellows at 10 mm for 3e-6 m^3 (index MCP)",
+        source="ASSUMPTION: kappa = k (upper - rest) / operating_pressure, so the unloaded joint "
+        "reaches its upper limit at the highest commanded pressure; kappa = dV/dtheta = A r, "
+        "e.g. 3 cm^2 of bellows at 14 mm for 4.3e-6 m^3 (index MCP)",
     )
     dead_volume: tuple[float, ...] = _per_joint(
         _b((4.0e-6, 3.0e-6, 2.5e-6), (4.0e-6, 3.0e-6, 2.5e-6), 4.0e-6),
@@ -254,8 +258,19 @@ class BCL13Params:
         low=0.0,
         high=1e6,
         low_open=True,
-        source="ASSUMPTION: gauge limit of the saturation filter (002 §II-C, Fig. 4); 150 kPa, "
-        "typical of cast silicone bending chambers (burst ~2x higher)",
+        source="ASSUMPTION: the bearable gauge pressure the saturation filter protects "
+        "(002 §II-C, Fig. 4); 150 kPa, typical of cast silicone bending chambers (burst ~2x "
+        "higher)",
+    )
+    operating_pressure: float = quantity(
+        _OPERATING_PRESSURE,
+        unit="Pa",
+        low=0.0,
+        high=1e6,
+        low_open=True,
+        source="ASSUMPTION: the highest pressure the loop commands (an unloaded joint is then at "
+        "its upper limit), below max_pressure by the pressure loop's overshoot margin "
+        "(grippers.bcl13.saturation_limit: 112.9 kPa with the default pneumatics)",
     )
     # --- palm (a box, frame P: see workbench.grippers.bcl13_model) -------------------------------
     palm_length: float = quantity(
@@ -344,6 +359,11 @@ class BCL13Params:
                         f"BCL13Params.{f.name}[{label}] = {x!r}{unit} is outside its valid range "
                         f"{domain.describe()} (source: {domain.source})."
                     )
+        if not self.operating_pressure < self.max_pressure:
+            raise ValueError(
+                f"BCL13Params.operating_pressure = {self.operating_pressure:g} Pa must be below "
+                f"max_pressure = {self.max_pressure:g} Pa (the margin for the loop's overshoot)."
+            )
         for label, lo, hi, rest in zip(
             joint_labels(), self.lower, self.upper, self.rest_angle, strict=True
         ):
@@ -403,7 +423,7 @@ def equilibrium_angle(params: BCL13Params, p_gauge: Any) -> np.ndarray:
 
     Returns:
         [rad] shape (..., 13). NaN pressures give NaN angles. The joint limits are not applied
-        (at max_pressure the default parameters reach exactly ``upper``).
+        (at operating_pressure the default parameters reach exactly ``upper``).
     """
     p = np.clip(_b_vector(p_gauge, "p_gauge", "Pa"), 0.0, params.max_pressure)
     rest, kappa, k = _arrays(params)

@@ -21,6 +21,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from pydrake.multibody.tree import UniformGravityFieldElement
 
 from workbench.arrays import readonly
 from workbench.grippers.bcl13 import (
@@ -65,6 +66,7 @@ class GraspResult:
         slip: [m] distance of its centre at the end from where it was let go.
         sink: [m] how far it sank (> 0 down) in that time.
         release_time: [s] when it was let go.
+        weight: [N] the object's weight (mass times the plant's gravity).
         hand_force_palm: [N] net force of the hand on the object just before release, in the palm
             frame P (x palm normal, y thumb side, z toward the fingers): the operator's spring
             balances it, so it is HANDOVER_STIFFNESS times the object's displacement from the
@@ -79,6 +81,7 @@ class GraspResult:
     slip: float
     sink: float
     release_time: float
+    weight: float
     hand_force_palm: np.ndarray
     log: TeleopLog
 
@@ -113,7 +116,9 @@ def run_grasp(
     p_release = np.array([np.interp(release, log.time, p[:, k]) for k in range(3)])
     slip = float(np.linalg.norm(p[-1] - p_release))
     before = np.array([np.interp(release - 0.02, log.time, p[:, k]) for k in range(3)])
-    p_handover = grasp_object_pose(obj, cfg.params).translation()
+    p_handover = grasp_object_pose(
+        obj, cfg.params, along=cfg.object_along, gap=cfg.object_gap
+    ).translation()
     force_W = HANDOVER_STIFFNESS * (before - p_handover)
     force_P = R_WP_GRASP.inverse().multiply(force_W)
     return GraspResult(
@@ -123,6 +128,7 @@ def run_grasp(
         slip=slip,
         sink=float(p_release[2] - p[-1, 2]),
         release_time=release,
+        weight=obj.mass * UniformGravityFieldElement.kDefaultStrength,
         hand_force_palm=readonly(np.asarray(force_P)),
         log=log,
     )

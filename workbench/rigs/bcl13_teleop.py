@@ -115,23 +115,26 @@ class TeleopLog:
         err = self.angle[mask] - self.filtered[mask]
         return np.sqrt(np.mean(err**2, axis=0))
 
-    def tracking_lag(self, max_lag: float = 0.6, settle: float = 0.5) -> np.ndarray:
+    def tracking_lag(self, max_lag: float = 0.3, settle: float = 0.5) -> np.ndarray:
         """(13,) [s] the delay tau minimising the RMS of angle(t) - filtered(t - tau) over the
         tracking samples (the pneumatic loop's lag behind its reference); NaN for a joint that
         did not move (commanded range < 0.05 rad)."""
+        if not 0 < max_lag <= settle:
+            raise ValueError(f"max_lag = {max_lag!r} s must be in (0, settle = {settle!r} s].")
         mask = self.tracking_mask(settle)
         dt = float(np.median(np.diff(self.time)))
         shifts = range(round(max_lag / dt) + 1)
-        out = np.full(self.angle.shape[1], np.nan)
         idx = np.flatnonzero(mask)
+        # the same samples for every shift, each compared with a reference sample inside the
+        # tracking stretch (settle >= max_lag: the shifted sample is still tracking)
+        idx = idx[idx >= shifts[-1]]
+        idx = idx[mask[idx - shifts[-1]]]
+        out = np.full(self.angle.shape[1], np.nan)
         for j in range(self.angle.shape[1]):
             ref = self.filtered[:, j]
-            if np.ptp(ref[idx]) < 0.05:
+            if idx.size == 0 or np.ptp(ref[idx]) < 0.05:
                 continue
-            costs = []
-            for s in shifts:
-                valid = idx[idx - s >= 0]
-                costs.append(np.mean((self.angle[valid, j] - ref[valid - s]) ** 2))
+            costs = [np.mean((self.angle[idx, j] - ref[idx - s]) ** 2) for s in shifts]
             out[j] = int(np.argmin(costs)) * dt
         return out
 

@@ -45,8 +45,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike
 
+from workbench.arrays import readonly
 from workbench.atomic import write_text
 from workbench.params.hand_kinematics import LEAP_DOFS
 
@@ -77,12 +77,6 @@ class RecordingFormatError(ValueError):
         self.message = message
         where = f"{self.path}:{self.line}" if self.line > 0 else self.path
         super().__init__(f"{where}: {message}")
-
-
-def _readonly(values: ArrayLike, dtype: type) -> np.ndarray:
-    array = np.array(values, dtype=dtype)
-    array.setflags(write=False)
-    return array
 
 
 def _frame_problem(
@@ -151,7 +145,7 @@ class LeapRecording:
     metadata: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        t = _readonly(self.time, float)
+        t = readonly(self.time, float)
         counts_raw = np.asarray(self.hand_count)
         if counts_raw.size and not np.all(np.isfinite(counts_raw.astype(float))):
             raise ValueError("hand_count must be finite integers >= 0.")
@@ -159,9 +153,9 @@ class LeapRecording:
             counts_raw.astype(float) != np.round(counts_raw.astype(float))
         ):
             raise ValueError("hand_count must be integers >= 0.")
-        counts = _readonly(counts_raw, np.int64)
-        conf = _readonly(self.confidence, float)
-        angles = _readonly(self.angles, float)
+        counts = readonly(counts_raw, np.int64)
+        conf = readonly(self.confidence, float)
+        angles = readonly(self.angles, float)
         n = t.shape[0] if t.ndim == 1 else -1
         if n < 1:
             raise ValueError(f"time must be a 1-D array of >= 1 frame; got shape {t.shape}.")

@@ -85,7 +85,7 @@ __all__ = [
     "SyntheticRecording",
     "TrackerModel",
     "moving_dofs",
-    "normalised_flexion",
+    "range_fraction",
     "synthesize",
     "tracking_success_rate",
 ]
@@ -114,14 +114,14 @@ SUCCESS_ANGLE_TOLERANCE = 15.0 * _DEG
 SUCCESS_MAX_DROPOUT = 0.2
 
 
-def normalised_flexion(angles: np.ndarray) -> np.ndarray:
+def range_fraction(angles: np.ndarray) -> np.ndarray:
     """(..., 20) angles [rad] -> f = (angle - lower) / (upper - lower) per Leap DOF."""
     return (np.asarray(angles, dtype=float) - _LOWER) / _SPAN
 
 
 def _pose(angles_deg: dict[int, float] | None = None, f: dict[int, float] | None = None):
     """A normalised pose: flat hand (angle 0), with some DOFs (0-based) set by angle or by f."""
-    pose = normalised_flexion(np.zeros(_N))
+    pose = range_fraction(np.zeros(_N))
     for i, a in (angles_deg or {}).items():
         pose[i] = (a * _DEG - _LOWER[i]) / _SPAN[i]
     for i, value in (f or {}).items():

@@ -19,6 +19,7 @@ every other mode (waiting, stopped) asks for 0 Pa: all chambers exhaust.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -49,6 +50,9 @@ class JointPressureReference(LeafSystem):
         full_pressure: [Pa gauge] commanded to every joint in a full-pressure mode, > 0.
         tracking_modes: mode codes that follow the angle references.
         full_pressure_modes: mode codes that command ``full_pressure``.
+        tracking_limit: [Pa gauge] the most a tracking reference asks (None: no cap), e.g. the
+            pressure at which the unloaded joint reaches its range's end (a filtered reference
+            overshooting the range needs no more).
     """
 
     def __init__(
@@ -59,6 +63,7 @@ class JointPressureReference(LeafSystem):
         full_pressure: float,
         tracking_modes: Iterable[int],
         full_pressure_modes: Iterable[int],
+        tracking_limit: float | None = None,
     ) -> None:
         super().__init__()
         k = np.asarray(stiffness, dtype=float).ravel()
@@ -81,6 +86,11 @@ class JointPressureReference(LeafSystem):
         self._full = frozenset(int(m) for m in full_pressure_modes)
         if self._tracking & self._full:
             raise ValueError(f"modes {sorted(self._tracking & self._full)} are in both sets.")
+        if tracking_limit is not None and not (
+            math.isfinite(tracking_limit) and tracking_limit > 0.0
+        ):
+            raise ValueError(f"tracking_limit = {tracking_limit!r} Pa must be finite and > 0.")
+        self._cap = math.inf if tracking_limit is None else float(tracking_limit)
         self._gain = k / kappa  # [Pa/rad]
         self._rest = rest
         self._full_pressure = float(full_pressure)
@@ -89,9 +99,10 @@ class JointPressureReference(LeafSystem):
         self.DeclareVectorOutputPort("pressure_reference", n, self._calc)
 
     def pressure_for_angle(self, angle: ArrayLike) -> np.ndarray:
-        """[Pa gauge] the static-relation pressure for joint angles [rad] (NaN -> 0)."""
+        """[Pa gauge] the static-relation pressure for joint angles [rad], in [0, tracking_limit]
+        (NaN -> 0)."""
         theta = np.asarray(angle, dtype=float)
-        p = np.maximum(self._gain * (theta - self._rest), 0.0)
+        p = np.clip(self._gain * (theta - self._rest), 0.0, self._cap)
         return np.where(np.isfinite(p), p, 0.0)
 
     def _calc(self, context: Context, output: BasicVector) -> None:

@@ -379,6 +379,8 @@ class PneumaticChambers(LeafSystem):
             p = p * (v_pred / v_k) ** n_poly
         want = cmd > 0.5
         rate_open, rate_close = self._rate_open, self._rate_close
+        # valves that jump (no ramp) in the direction they are commanded
+        instant = np.where(want, np.isinf(rate_open), np.isinf(rate_close))
         dv = self._kappa * theta_dot * hs
         mass = np.zeros(n)
         for j in range(k):
@@ -386,14 +388,16 @@ class PneumaticChambers(LeafSystem):
             v_b = v_a + dv
             p = p * (v_a / v_b) ** n_poly
             s_new = np.clip(np.where(want, s + rate_open, s - rate_close), 0.0, 1.0)
-            s_mid = 0.5 * (s + s_new)  # mean opening over the sub-step (exact on the ramp)
+            # mean opening over the sub-step: exact on a ramp; an instantaneous valve
+            # (infinite rate) is at its new opening for the whole sub-step
+            s_mid = np.where(instant, s_new, 0.5 * (s + s_new))
             s = s_new
             s_in, s_ex = s_mid[:n], s_mid[n:]
-            # channels where an open valve has a pressure difference across it (an exhausted
-            # chamber at atmosphere with its exhaust open has nothing to integrate)
+            # channels where an open valve has a pressure difference across it, either way
+            # (an exhausted chamber at atmosphere with its exhaust open has nothing to do)
             active = np.flatnonzero(
-                ((s_in > 0.0) & (p < sup.supply_absolute - _SETTLED))
-                | ((s_ex > 0.0) & (p > sup.atmospheric_pressure + _SETTLED))
+                ((s_in > 0.0) & (np.abs(p - sup.supply_absolute) > _SETTLED))
+                | ((s_ex > 0.0) & (np.abs(p - sup.atmospheric_pressure) > _SETTLED))
             )
             if active.size:
                 a = hs * sup.pressure_gain / v_b[active]

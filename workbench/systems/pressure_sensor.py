@@ -6,11 +6,11 @@ p_k [Pa] from the input port:
     y_k = clip(q round((p_k + sigma n_k) / q), range_low, range_high)
 
 with q = ``params.resolution`` (no rounding when q = 0), sigma = ``params.noise_std`` and
-n_k ~ N(0, 1) drawn from the generator seeded with (seed, k): same seed, same samples, whatever
-the context history. A (noisy, quantised) value beyond an end of the range reads that end:
-the sensor saturates (its output rails, e.g. the MPX5500DP at 0 and 500 kPa); this is flagged
-per channel, never silently clipped. The output holds the last sample (zero-order hold, no
-direct feedthrough).
+n_k ~ N(0, 1) the draws of sample k (:class:`~workbench.systems.sample_noise.SampleNoise`: a
+pure function of the seed and k, whatever the context history). A (noisy, quantised) value
+beyond an end of the range reads that end: the sensor saturates (its output rails, e.g. the
+MPX5500DP at 0 and 500 kPa); this is flagged per channel, never silently clipped. The output
+holds the last sample (zero-order hold, no direct feedthrough).
 """
 
 from __future__ import annotations
