@@ -34,14 +34,10 @@ from typing import Protocol
 import numpy as np
 from pydrake.geometry import (
     AddContactMaterial,
-    Box,
-    Cylinder,
-    Ellipsoid,
     Meshcat,
     MeshcatVisualizer,
     ProximityProperties,
     SceneGraph,
-    Sphere,
 )
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import (
@@ -56,7 +52,6 @@ from pydrake.multibody.tree import (
     PdControllerGains,
     QuaternionFloatingJoint,
     SpatialInertia,
-    UnitInertia,
 )
 from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
@@ -69,6 +64,7 @@ from pydrake.systems.primitives import (
 
 from workbench.grippers.bcl13_model import actuator_names, bcl13_urdf, joint_names
 from workbench.grippers.hand_mapping import JointMapping
+from workbench.grippers.object_shapes import object_shape
 from workbench.models import make_parser
 from workbench.params.bcl13 import BCL13Params
 from workbench.params.objects import ObjectSpec
@@ -146,14 +142,10 @@ class BCL13Handles:
     def state_selector(self, plant: MultibodyPlant) -> np.ndarray:
         """(2n, plant states) matrix: the full plant state -> (theta, theta_dot) in B order
         (Drake's state order is not the B order)."""
-        nq = plant.num_positions()
-        select = np.zeros((2 * len(self.joint_names), plant.num_multibody_states()))
-        n = len(self.joint_names)
-        for i, name in enumerate(self.joint_names):
-            joint = plant.GetJointByName(name, self.model_instance)
-            select[i, joint.position_start()] = 1.0
-            select[n + i, nq + joint.velocity_start()] = 1.0
-        return select
+        joints = [
+            plant.GetJointByName(name, self.model_instance).index() for name in self.joint_names
+        ]
+        return plant.MakeStateSelectorMatrix(joints)
 
     def desired_state(self) -> np.ndarray:
         """[rad, rad/s] the PD actuators' desired state: the rest angles, zero velocity."""
@@ -187,25 +179,6 @@ def add_bcl13(
         actuator = plant.GetJointActuatorByName(actuator_name, instance)
         actuator.set_controller_gains(PdControllerGains(p=float(k), d=0.0))
     return BCL13Handles(model_instance=instance, joint_names=names, params=p, X_WP=X)
-
-
-def _shape(obj: ObjectSpec) -> tuple[object, UnitInertia]:
-    """Drake shape and unit inertia about the centroid of ``obj`` (frame O, z up)."""
-    if obj.shape == "sphere":
-        r = obj.size[0] / 2
-        return Sphere(r), UnitInertia.SolidSphere(r)
-    if obj.shape == "cylinder":
-        r, h = obj.size[0] / 2, obj.size[1]
-        return Cylinder(r, h), UnitInertia.SolidCylinder(r, h, [0, 0, 1])
-    if obj.shape == "ellipsoid":
-        a, b, c = (s / 2 for s in obj.size)
-        return Ellipsoid(a, b, c), UnitInertia.SolidEllipsoid(a, b, c)
-    if obj.shape == "box":
-        return Box(*obj.size), UnitInertia.SolidBox(*obj.size)
-    raise ValueError(
-        f"object {obj.name!r}: shape {obj.shape!r} is not supported in the BCL-13 scene; "
-        "use sphere, cylinder, ellipsoid or box."
-    )
 
 
 def grasp_object_pose(
@@ -258,7 +231,9 @@ def add_object(
 ) -> tuple[ModelInstanceIndex, Body]:
     """A free rigid ``obj`` at ``X_WO`` (point contact: its stiffness, or OBJECT_STIFFNESS)."""
     instance = plant.AddModelInstance(f"object_{obj.name}")
-    shape, unit = _shape(obj)
+    if obj.shape == "prism":
+        raise ValueError(f"object {obj.name!r}: a prism is not supported in the BCL-13 scene.")
+    shape, unit = object_shape(obj)
     body = plant.AddRigidBody(obj.name, instance, SpatialInertia(obj.mass, np.zeros(3), unit))
     props = ProximityProperties()
     AddContactMaterial(

@@ -19,14 +19,10 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.geometry import (
     AddContactMaterial,
-    Box,
-    Convex,
-    Cylinder,
     Meshcat,
     MeshcatVisualizer,
     ProximityProperties,
     SceneGraph,
-    Sphere,
 )
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import (
@@ -43,7 +39,6 @@ from pydrake.multibody.tree import (
     PrismaticJoint,
     QuaternionFloatingJoint,
     SpatialInertia,
-    UnitInertia,
 )
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import (
@@ -64,7 +59,7 @@ from pydrake.systems.primitives import (
 )
 
 from workbench.grippers.frog_model import FrogGeometry
-from workbench.grippers.object_meshes import prism_path, prism_unit_inertia
+from workbench.grippers.object_shapes import object_shape
 from workbench.models import make_parser
 from workbench.params.flexure import FROG_DISTAL_FLEXURE, FROG_PROXIMAL_FLEXURE, MaxwellParams
 from workbench.params.frog import FrogParams
@@ -495,29 +490,13 @@ def add_frog(
     )
 
 
-def _object_shape(obj: ObjectSpec) -> tuple[object, UnitInertia]:
-    """Drake shape and unit inertia (about the centroid, frame O) of ``obj``."""
-    if obj.shape == "sphere":
-        return Sphere(obj.size[0] / 2), UnitInertia.SolidSphere(obj.size[0] / 2)
-    if obj.shape == "cylinder":
-        r, h = obj.size[0] / 2, obj.size[1]
-        return Cylinder(r, h), UnitInertia.SolidCylinder(r, h, [0, 0, 1])
-    if obj.shape == "prism":
-        a, h = obj.size
-        return (
-            Convex(prism_path(), np.array([a, a, h])),
-            UnitInertia(*prism_unit_inertia(a, h)),
-        )
-    return Box(*obj.size), UnitInertia.SolidBox(*obj.size)
-
-
 def _add_object(
     plant: MultibodyPlant, config: FrogConfig
 ) -> tuple[ModelInstanceIndex, Joint | None]:
     obj = config.grasp_object
     assert obj is not None
     instance = plant.AddModelInstance(f"object_{obj.name}")
-    shape, unit = _object_shape(obj)
+    shape, unit = object_shape(obj)
     body = plant.AddRigidBody(obj.name, instance, SpatialInertia(obj.mass, np.zeros(3), unit))
     props = ProximityProperties()
     stiffness = obj.stiffness if obj.stiffness is not None else config.object_stiffness
