@@ -73,14 +73,13 @@ from workbench.params.pneumatics import (
     PressureControllerParams,
     PressureSensorParams,
     SolenoidValve,
-    iso6358_mass_flow,
 )
 from workbench.systems.bcl13_supervisor import FIST, TRACKING, HandTrackingSupervisor
 from workbench.systems.handover_spring import HandoverSpring
 from workbench.systems.joint_pressure_reference import JointPressureReference
 from workbench.systems.kalman_filter import ConstantVelocityKalmanFilter
 from workbench.systems.pneumatic_chamber import PneumaticChambers
-from workbench.systems.pressure_controller import PressureController
+from workbench.systems.pressure_controller import PressureController, safe_pressure_limit
 from workbench.systems.pressure_sensor import PressureSensor
 from workbench.systems.sampled_playback import SampledPlayback
 from workbench.systems.vector_function import VectorFunction
@@ -366,50 +365,17 @@ class BCL13Diagram:
 def saturation_limit(config: BCL13Config) -> float:
     """[Pa gauge] the saturation filter's limit that keeps every chamber at or below the
     joints' bearable ``max_pressure`` (002 §II-C: "the maximum input pressure can be restricted
-    within the range of bearable pressure").
-
-    After the true pressure crosses the reference, the inlet stays open for at most the loop
-    delay d = sensor sample period + control period + valve closing time + chamber step (the
-    reading, the decision, the closing ramp, the update that applies it), and the sensor may
-    read low by its noise and quantisation, e = 3 sigma + resolution. Meanwhile the chamber
-    rises at most at the polytropic fill rate with the inlet fully open,
-
-        dp/dt = n R T mdot(p_supply -> p) / V,   V >= V0 (theta >= 0, the smallest volume),
-
-    (ISO 6358 mdot, params.pneumatics), fastest at the lowest pressure of the overshoot, the
-    limit itself. So the limit L solves L = max_pressure - e - rate(L) d (a contraction: solved
-    by iteration). A joint pushed back by contact (theta_dot < 0) would add
-    -n p kappa theta_dot / V: neglected, the bound is for joints at rest or closing.
-    """
-    p, sup = config.params, config.supply
-    v_min = float(np.min(p.dead_volume))
-
-    def rate(gauge: float) -> float:  # [Pa/s]
-        mdot = iso6358_mass_flow(
-            sup.supply_absolute, gauge + sup.atmospheric_pressure, config.valve, sup.temperature
-        )
-        return sup.pressure_gain * float(mdot) / v_min
-
-    delay = (
-        config.sensor.sample_period
-        + config.controller.control_period
-        + config.valve.closing_time
-        + CHAMBER_TIME_STEP
+    within the range of bearable pressure"): :func:`~workbench.systems.pressure_controller.
+    safe_pressure_limit` for the smallest chamber (V0, theta >= 0)."""
+    return safe_pressure_limit(
+        config.params.max_pressure,
+        float(np.min(config.params.dead_volume)),
+        config.supply,
+        config.valve,
+        config.sensor,
+        config.controller.control_period,
+        CHAMBER_TIME_STEP,
     )
-    reading_error = 3.0 * config.sensor.noise_std + config.sensor.resolution
-    limit = p.max_pressure
-    for _ in range(100):
-        new = p.max_pressure - reading_error - rate(max(limit, 0.0)) * delay
-        if abs(new - limit) < 1.0:  # [Pa]
-            limit = new
-            break
-        limit = new
-    if limit <= 0.0:
-        raise ValueError(
-            f"the loop delay {delay * 1e3:.1f} ms and the fill rate leave no pressure below "
-            f"max_pressure = {p.max_pressure:g} Pa; use a slower valve or a faster loop."
-        )
-    return limit
 
 
 def build_bcl13_diagram(

@@ -38,9 +38,20 @@ from pydrake.systems.framework import (
     OutputPort,
 )
 
-from workbench.params.pneumatics import PressureControllerParams
+from workbench.params.pneumatics import (
+    PneumaticSupply,
+    PressureControllerParams,
+    PressureSensorParams,
+    SolenoidValve,
+    iso6358_mass_flow,
+)
 
-__all__ = ["PressureController", "controller_step", "saturation_filter"]
+__all__ = [
+    "PressureController",
+    "controller_step",
+    "safe_pressure_limit",
+    "saturation_filter",
+]
 
 
 def saturation_filter(
@@ -90,6 +101,57 @@ def controller_step(
     inlet = inlet & ~force_vent
     exhaust = exhaust | force_vent
     return inlet, exhaust, saturated
+
+
+def safe_pressure_limit(
+    bearable_pressure: float,
+    smallest_volume: float,
+    supply: PneumaticSupply,
+    valve: SolenoidValve,
+    sensor: PressureSensorParams,
+    control_period: float,
+    chamber_time_step: float,
+) -> float:
+    """[Pa gauge] the saturation-filter limit L that keeps a chamber at or below
+    ``bearable_pressure`` [Pa gauge] under this loop.
+
+    After the true pressure crosses the reference, the inlet stays open for at most the loop
+    delay d = sensor sample period + control period + valve closing time + chamber step (the
+    reading, the decision, the closing ramp, the update that applies it), and the sensor may
+    read low by e = 3 sigma + one quantisation step. Meanwhile the chamber rises at most at the
+    polytropic fill rate with the inlet fully open at its smallest volume V [m^3],
+
+        dp/dt = n R T mdot(p_supply -> p) / V      (ISO 6358 mdot, params.pneumatics),
+
+    fastest at the lowest pressure of the overshoot, L itself; so L = bearable - e - rate(L) d,
+    a contraction, solved by iteration. A joint pushed back by contact (the volume shrinking)
+    would add -n p dV/dt / V: not included, the bound is for joints at rest or closing.
+
+    Raises:
+        ValueError: no positive limit remains.
+    """
+
+    def rate(gauge: float) -> float:  # [Pa/s]
+        mdot = iso6358_mass_flow(
+            supply.supply_absolute, gauge + supply.atmospheric_pressure, valve, supply.temperature
+        )
+        return supply.pressure_gain * float(mdot) / smallest_volume
+
+    delay = sensor.sample_period + control_period + valve.closing_time + chamber_time_step
+    error = 3.0 * sensor.noise_std + sensor.resolution
+    limit = bearable_pressure
+    for _ in range(100):
+        new = bearable_pressure - error - rate(max(limit, 0.0)) * delay
+        done = abs(new - limit) < 1.0  # [Pa]
+        limit = new
+        if done:
+            break
+    if limit <= 0.0:
+        raise ValueError(
+            f"the loop delay {delay * 1e3:.1f} ms and the fill rate leave no pressure below "
+            f"{bearable_pressure:g} Pa; use a slower valve, a larger volume or a faster loop."
+        )
+    return limit
 
 
 class PressureController(LeafSystem):

@@ -1,0 +1,240 @@
+"""Anthropomorphic soft hand of five fabric finger actuators (000): palm and finger mounts.
+
+Source: ``000_1b7499ad8f32de4d.txt``, §"Development of Sensorized Soft Robotic Hand"
+("Fabrication of Anthropomorphic Soft Robotic Hand", Table 1, Figures 1-2): a palm carrying five
+FFAs, one of each Table 1 type: I (pollex, the thumb) and II-V (index, middle, ring, little).
+000 prints the fingers (Table 1, :mod:`workbench.params.ffa`) but **no palm dimension, palm mass
+or finger placement**: every field below is an ASSUMPTION, stated with its reason.
+
+**Palm frame P** (monogram notation; the convention of :mod:`workbench.grippers.bcl13_model`):
+origin at the wrist, the centre of the palm box's proximal face; +z from the wrist toward the
+finger bases; +x the palm normal, out of the front face, the side the fingers curl toward; +y
+across the palm toward the thumb side (x = y cross z). The palm is the box x in [-t/2, t/2],
+y in [-w/2, w/2], z in [0, L].
+
+**Finger mounts** (:meth:`FFAHandParams.mounts`). Every FFA is the segment chain of
+:mod:`workbench.grippers.ffa_model` in its own frame F (+z along the straight finger, joint axes
++y, q > 0 flexes toward +x); a mount is the pose X_PF of F in P.
+
+* Index, middle, ring, little (II, III, IV, V): along the palm's distal edge, F at (0, y_f, L)
+  with R_PF = I (straight finger along +z, flexing toward the palm normal +x), side by side
+  with a gap ``finger_gap`` between neighbouring FFAs: y_f = (1.5, 0.5, -0.5, -1.5) s, pitch
+  s = FFA width + gap (index on the thumb side, +y).
+* Thumb (I): beside the palm's thumb-side face (+y), at height ``thumb_base_z`` from the wrist,
+  its cross-section clear of the palm by ``thumb_clearance``; R_PF = R_x(-alpha) R_z(-psi):
+  the straight thumb is abducted by alpha (``thumb_abduction``) from +z toward +y, and pronated
+  by psi (``thumb_pronation``) about its own axis so that it flexes toward
+  x_F = (cos psi, -sin psi cos alpha, sin psi sin alpha) of P: out of the palm plane toward the
+  palm front (+x) and across it toward the fingers (-y).
+
+**Why the palm is wider than a human palm.** The FFAs are 32 mm wide (``FFAParams.width``,
+22 mm channel + 2 x 5 mm seals); four side by side need 4 x 32 + 3 x 2 = 134 mm, so the palm is
+136 mm wide. An ~80 mm human-width palm cannot carry them without overlap. The hand is about
+1.5-2 x human size anyway (Table 1: a 150 mm index FFA; an adult index finger is ~80 mm).
+
+This module imports nothing of the workbench but :mod:`workbench.params` (bottom layer).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from workbench.params.domain import quantity, validate
+from workbench.params.ffa import FFAParams, FingerType, finger_type
+
+__all__ = ["DIGITS", "FFAHandParams", "FingerMount"]
+
+_MM = 1e-3  # [m]
+_DEG = math.pi / 180.0
+
+#: The five digits in finger-major order (thumb first) and their Table 1 types (000 Table 1:
+#: I pollex, II digitus secundus, III medius, IV quartus, V minimus manus).
+DIGITS: tuple[tuple[str, str], ...] = (
+    ("thumb", "I"),
+    ("index", "II"),
+    ("middle", "III"),
+    ("ring", "IV"),
+    ("little", "V"),
+)
+
+
+@dataclass(frozen=True)
+class FingerMount:
+    """Where one FFA sits on the palm.
+
+    Attributes:
+        digit: "thumb", "index", "middle", "ring" or "little" (the URDF name prefix).
+        finger: the Table 1 row (type I .. V).
+        position: [m] p_PoFo_P, origin of the finger frame F (on joint 1's axis at the clamped
+            inlet end) in P.
+        rpy: [rad] roll, pitch, yaw of R_PF (URDF convention, R = R_z(yaw) R_y(pitch)
+            R_x(roll)).
+    """
+
+    digit: str
+    finger: FingerType
+    position: tuple[float, float, float]
+    rpy: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class FFAHandParams:
+    """Palm and finger placement of the five-FFA hand (SI units; see the module docstring)."""
+
+    ffa: FFAParams = dataclasses.field(default_factory=FFAParams)
+    palm_length: float = quantity(
+        90 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.5,
+        low_open=True,
+        source="ASSUMPTION: 000 prints no palm size; ~human palm length scaled to the Table 1 "
+        "fingers (wrist to finger bases)",
+    )
+    palm_width: float = quantity(
+        136 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.5,
+        low_open=True,
+        source="ASSUMPTION: four 32 mm FFAs side by side with 2 mm gaps (134 mm) + 1 mm margin "
+        "each side",
+    )
+    palm_thickness: float = quantity(
+        20 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.2,
+        low_open=True,
+        source="ASSUMPTION: a printed palm shell housing the five inlet tubes",
+    )
+    palm_mass: float = quantity(
+        60e-3,
+        unit="kg",
+        low=0.0,
+        high=2.0,
+        low_open=True,
+        source="ASSUMPTION: 90 x 136 x 20 mm printed shell (245 cm^3) at ~20 % of PLA's "
+        "1.24 g/cm^3 (shell + infill), fabric-covered",
+    )
+    palm_friction: float = quantity(
+        0.6,
+        unit="",
+        low=0.0,
+        high=3.0,
+        source="ASSUMPTION: palm covered in the fingers' TPU-coated fabric (= FFAParams.friction)",
+    )
+    finger_gap: float = quantity(
+        2 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.05,
+        low_open=True,
+        source="ASSUMPTION: clearance between neighbouring FFAs (no contact at rest)",
+    )
+    thumb_base_z: float = quantity(
+        25 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.5,
+        source="ASSUMPTION: thumb inlet ~1/4 of the palm length from the wrist, like the human "
+        "carpometacarpal joint",
+    )
+    thumb_clearance: float = quantity(
+        2 * _MM,
+        unit="m",
+        low=0.0,
+        high=0.05,
+        low_open=True,
+        source="ASSUMPTION: gap between the thumb's cross-section (any pronation) and the palm's "
+        "thumb-side face",
+    )
+    thumb_abduction: float = quantity(
+        30 * _DEG,
+        unit="rad",
+        low=0.0,
+        high=math.pi / 2,
+        source="ASSUMPTION: resting thumb splayed 30 deg from the palm axis toward the thumb side "
+        "(human radial abduction at rest ~ 30-40 deg)",
+    )
+    thumb_pronation: float = quantity(
+        45 * _DEG,
+        unit="rad",
+        low=0.0,
+        high=math.pi / 2,
+        source="ASSUMPTION: thumb turned 45 deg about its own axis so it curls toward the palm "
+        "front and across it toward the fingers",
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+        if not isinstance(self.ffa, FFAParams):
+            raise ValueError(f"FFAHandParams.ffa = {self.ffa!r} must be an FFAParams instance.")
+        needed = 4 * self.ffa.width + 3 * self.finger_gap
+        if needed > self.palm_width:
+            raise ValueError(
+                f"FFAHandParams.palm_width = {self.palm_width:g} m is too narrow for four FFAs of "
+                f"width {self.ffa.width:g} m with finger_gap = {self.finger_gap:g} m: need "
+                f">= {needed:g} m. Widen the palm or narrow the gap."
+            )
+        if self.thumb_base_z > self.palm_length:
+            raise ValueError(
+                f"FFAHandParams.thumb_base_z = {self.thumb_base_z:g} m must lie on the palm, in "
+                f"[0, palm_length = {self.palm_length:g}] m."
+            )
+
+    # --- derived ------------------------------------------------------------------------------
+    @property
+    def finger_pitch(self) -> float:
+        """[m] distance between neighbouring finger axes: FFA width + finger_gap."""
+        return self.ffa.width + self.finger_gap
+
+    @property
+    def thumb_offset(self) -> float:
+        """[m] y of the thumb axis: half the palm width + the half-diagonal of the FFA's
+        cross-section (its largest radius, whatever the pronation) + thumb_clearance."""
+        half_diagonal = math.hypot(self.ffa.thickness, self.ffa.width) / 2
+        return self.palm_width / 2 + half_diagonal + self.thumb_clearance
+
+    @property
+    def total_mass(self) -> float:
+        """[kg] palm + five FFAs of ``ffa.mass`` each."""
+        return self.palm_mass + len(DIGITS) * self.ffa.mass
+
+    def mounts(self) -> tuple[FingerMount, ...]:
+        """The five finger mounts, finger-major (thumb, index, middle, ring, little)."""
+        s = self.finger_pitch
+        out = [
+            FingerMount(
+                "thumb",
+                finger_type("I"),
+                (0.0, self.thumb_offset, self.thumb_base_z),
+                # R_PF = R_x(-alpha) R_z(-psi), as URDF roll-pitch-yaw
+                _rpy_of_thumb(self.thumb_abduction, self.thumb_pronation),
+            )
+        ]
+        for (digit, key), k in zip(DIGITS[1:], (1.5, 0.5, -0.5, -1.5), strict=True):
+            out.append(
+                FingerMount(digit, finger_type(key), (0.0, k * s, self.palm_length), (0, 0, 0))
+            )
+        return tuple(out)
+
+
+def _rpy_of_thumb(alpha: float, psi: float) -> tuple[float, float, float]:
+    """URDF (roll, pitch, yaw) of R = R_x(-alpha) R_z(-psi).
+
+    URDF rpy means R = R_z(yaw) R_y(pitch) R_x(roll). With R = R_x(a) R_z(b), a = -alpha,
+    b = -psi: R[2, 0] = -sin(pitch), R[2, 1] = cos(pitch) sin(roll), R[2, 2] = cos(pitch)
+    cos(roll), R[1, 0] = cos(pitch) sin(yaw), R[0, 0] = cos(pitch) cos(yaw).
+    """
+    a, b = -alpha, -psi
+    ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+    # R_x(a) = [[1,0,0],[0,ca,-sa],[0,sa,ca]], R_z(b) = [[cb,-sb,0],[sb,cb,0],[0,0,1]]
+    r00, r10, r20 = cb, ca * sb, sa * sb
+    r21, r22 = sa * cb, ca
+    pitch = math.asin(max(-1.0, min(1.0, -r20)))
+    roll = math.atan2(r21, r22)
+    yaw = math.atan2(r10, r00)
+    return (roll, pitch, yaw)
