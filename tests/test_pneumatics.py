@@ -19,6 +19,7 @@ from workbench.params.pneumatics import (
     PressureSensorParams,
     SolenoidValve,
     flow_function,
+    flow_function_and_slope,
     iso6358_mass_flow,
 )
 from workbench.systems.pneumatic_chamber import PneumaticChambers
@@ -398,3 +399,16 @@ def test_open_valves_let_air_flow_back(
     p = ch.get_chamber_pressure_output_port().Eval(context)[0]
     target = 0.0 if settles_at == "atmosphere" else supply.supply_pressure
     assert abs(p - target) < 100.0  # [Pa]
+
+
+def test_flow_function_slope_matches_finite_differences() -> None:
+    """The slope the implicit chamber step uses is the derivative of phi (choked, subsonic,
+    laminar branches)."""
+    valve = SolenoidValve()
+    b, m = valve.critical_pressure_ratio, valve.subsonic_index
+    r = np.array([0.1, 0.35, 0.6, 0.9, 0.9995])
+    phi, dphi = flow_function_and_slope(r, b, m)
+    np.testing.assert_array_equal(phi, flow_function(r, b, m))
+    h = 1e-7
+    numeric = (flow_function(r + h, b, m) - flow_function(r - h, b, m)) / (2 * h)
+    np.testing.assert_allclose(dphi, numeric, rtol=1e-5, atol=1e-6)

@@ -52,6 +52,7 @@ __all__ = [
     "PressureSensorParams",
     "SolenoidValve",
     "flow_function",
+    "flow_function_and_slope",
     "iso6358_mass_flow",
 ]
 
@@ -299,22 +300,34 @@ class PressureControllerParams:
         validate(self)
 
 
+def flow_function_and_slope(
+    ratio: np.ndarray, critical_ratio: float, subsonic_index: float = 0.5
+) -> tuple[np.ndarray, np.ndarray]:
+    """(phi(r), dphi/dr) of ISO 6358 for pressure ratios r = p_down / p_up in [0, 1]: phi is 1
+    when choked (r <= b), (1 - ((r - b) / (1 - b))^2)^m when subsonic, linearised to 0 at r = 1
+    above :data:`LAMINAR_RATIO` (module docstring); the slope is what an implicit flow step
+    needs."""
+    r = np.asarray(ratio, dtype=float)
+    b, m = float(critical_ratio), float(subsonic_index)
+    r_lam = max(LAMINAR_RATIO, b)
+    z_lam = (r_lam - b) / (1.0 - b)
+    phi_lam = (1.0 - z_lam * z_lam) ** m
+    z = np.clip((r - b) / (1.0 - b), 0.0, 1.0)
+    base = np.maximum(1.0 - z * z, 1e-300)
+    sub = base**m
+    dsub = m * base ** (m - 1.0) * (-2.0 * z) / (1.0 - b)
+    phi = np.where(r <= b, 1.0, np.where(r <= r_lam, sub, phi_lam * (1.0 - r) / (1.0 - r_lam)))
+    dphi = np.where(r <= b, 0.0, np.where(r <= r_lam, dsub, -phi_lam / (1.0 - r_lam)))
+    return phi, dphi
+
+
 def flow_function(
     ratio: ArrayLike, critical_ratio: float, subsonic_index: float = 0.5
 ) -> ArrayLike:
-    """phi(r) of ISO 6358 for the pressure ratio r = p_down / p_up in [0, 1] (module docstring):
-    1 when choked (r <= b), (1 - ((r - b) / (1 - b))^2)^m when subsonic, linearised to 0 at
-    r = 1 above :data:`LAMINAR_RATIO`."""
+    """phi(r) of ISO 6358 for the pressure ratio r = p_down / p_up, clipped to [0, 1]
+    (:func:`flow_function_and_slope`)."""
     r = np.clip(np.asarray(ratio, dtype=float), 0.0, 1.0)
-    b, m = float(critical_ratio), float(subsonic_index)
-
-    def sub(x: np.ndarray) -> np.ndarray:
-        z = np.clip((x - b) / (1.0 - b), 0.0, 1.0)
-        return (1.0 - z * z) ** m
-
-    r_lam = max(LAMINAR_RATIO, b)
-    phi_lam = sub(np.asarray(r_lam))
-    phi = np.where(r <= b, 1.0, np.where(r <= r_lam, sub(r), phi_lam * (1.0 - r) / (1.0 - r_lam)))
+    phi = flow_function_and_slope(r, critical_ratio, subsonic_index)[0]
     return float(phi) if phi.ndim == 0 else phi
 
 

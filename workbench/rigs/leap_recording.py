@@ -112,6 +112,16 @@ def _frame_problem(
     return None
 
 
+def _first_bad_frame(t, counts, conf, angles) -> tuple[int, str] | None:
+    """(index, problem) of the first frame :func:`_frame_problem` rejects, or None."""
+    bad = _bad_frames(t, counts, conf, angles)
+    if not bad.size:
+        return None
+    k = int(bad[0])
+    previous = float(t[k - 1]) if k else None
+    return k, str(_frame_problem(float(t[k]), int(counts[k]), conf[k], angles[k], previous))
+
+
 def _bad_frames(t, counts, conf, angles) -> np.ndarray:
     """Indices of the frames :func:`_frame_problem` rejects (vectorised)."""
     with np.errstate(invalid="ignore"):
@@ -166,13 +176,9 @@ class LeapRecording:
         ):
             if arr.shape != shape:
                 raise ValueError(f"{name} has shape {arr.shape}; expected {shape} for {n} frames.")
-        bad = _bad_frames(t, counts, conf, angles)
-        if bad.size:
-            k = int(bad[0])
-            problem = _frame_problem(
-                float(t[k]), int(counts[k]), conf[k], angles[k], float(t[k - 1]) if k else None
-            )
-            raise ValueError(f"frame {k}: {problem}.")
+        first = _first_bad_frame(t, counts, conf, angles)
+        if first is not None:
+            raise ValueError(f"frame {first[0]}: {first[1]}.")
         meta = {str(k): str(v) for k, v in dict(self.metadata).items()}
         for key, value in meta.items():
             if not key.strip() or ":" in key or "\n" in key or key != key.strip():
@@ -264,6 +270,7 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
     counts: list[int] = []
     confs: list[tuple[float, float]] = []
     angles: list[list[float]] = []
+    line_numbers: list[int] = []  # the file line of each frame
     for line_no, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line:
@@ -327,9 +334,7 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
         row = np.array(
             [_number(path, line_no, c, v) for c, v in zip(ANGLE_COLUMNS, cells[4:], strict=True)]
         )
-        problem = _frame_problem(t, count, conf, row, times[-1] if times else None)
-        if problem:
-            raise RecordingFormatError(path, line_no, problem)
+        line_numbers.append(line_no)
         times.append(t)
         counts.append(count)
         confs.append((float(conf[0]), float(conf[1])))
@@ -342,6 +347,12 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
         raise RecordingFormatError(
             path, 0, "no data lines after the header (a recording needs >= 1 frame)"
         )
+    # the frame rules, checked once for the whole file (vectorised), reported at the line
+    first = _first_bad_frame(
+        np.array(times), np.array(counts, dtype=np.int64), np.array(confs), np.array(angles)
+    )
+    if first is not None:
+        raise RecordingFormatError(path, line_numbers[first[0]], first[1])
     return LeapRecording(
         np.array(times),
         np.array(counts, dtype=np.int64),

@@ -54,29 +54,15 @@ from pydrake.systems.framework import (
 from workbench.params.pneumatics import (
     ISO8778_DENSITY,
     ISO8778_TEMPERATURE,
-    LAMINAR_RATIO,
     PneumaticSupply,
     SolenoidValve,
+    flow_function_and_slope,
 )
 
 __all__ = ["PneumaticChambers"]
 
 #: [Pa] a chamber this close to the pressure behind its open valve is settled (no flow step).
 _SETTLED = 1e-3
-
-
-def _phi_and_slope(r: np.ndarray, b: float, m: float) -> tuple[np.ndarray, np.ndarray]:
-    """phi(r) of ISO 6358 (as :func:`~workbench.params.pneumatics.flow_function`) and dphi/dr."""
-    r_lam = max(LAMINAR_RATIO, b)
-    z_lam = (r_lam - b) / (1.0 - b)
-    phi_lam = (1.0 - z_lam * z_lam) ** m
-    z = np.clip((r - b) / (1.0 - b), 0.0, 1.0)
-    base = np.maximum(1.0 - z * z, 1e-300)
-    sub = base**m
-    dsub = m * base ** (m - 1.0) * (-2.0 * z) / (1.0 - b)
-    phi = np.where(r <= b, 1.0, np.where(r <= r_lam, sub, phi_lam * (1.0 - r) / (1.0 - r_lam)))
-    dphi = np.where(r <= b, 0.0, np.where(r <= r_lam, dsub, -phi_lam / (1.0 - r_lam)))
-    return phi, dphi
 
 
 class _Orifice:
@@ -95,7 +81,7 @@ class _Orifice:
         hi = np.where(forward, pa, pb)
         lo = np.where(forward, pb, pa)
         r = lo / hi
-        phi, dphi = _phi_and_slope(r, self._b, self._m)
+        phi, dphi = flow_function_and_slope(r, self._b, self._m)
         f = self._k * hi * phi
         df_dhi = self._k * (phi - r * dphi)  # >= 0
         df_dlo = self._k * dphi  # <= 0
