@@ -6,7 +6,10 @@ Thin script: the dataset is the ``ffa-dataset`` sweep (shared store, ``owner="ff
 its trials are reused), the protocol ``workbench.learning.grip_protocol``, the networks and their
 training ``workbench.learning.grip_networks`` / ``grip_training``, the closed loop
 ``workbench.rigs.ffa_grasp_lift.run_grasp_lift(config, predictor=...)`` with
-``workbench.learning.grip_predictor.LSTMPredictor``. Full run: the 300 trials, 3 training seeds
+``workbench.learning.grip_predictor.LSTMPredictor``. The closed loop runs each object in four
+conditions (:data:`LOOP_CONDITIONS`): 50 kPa open loop; LSTM feedback from 50 kPa with the lift
+continuing; LSTM feedback from 50 kPa where, on each step up, the arm sets the object back down
+while the chambers fill and lifts again (``on_slip="set_down"``); 120 kPa open loop. Full run: the 300 trials, 3 training seeds
 per network, windows at stride :data:`FULL_STRIDE`, :data:`FULL_EPOCHS` epochs. ``--quick``: a
 reduced protocol that still runs every step (first set 5, 6, 19, 20 x 3 pressures x 5 trials,
 second set 9, 13 x 3 x 2 trials; 1 seed, stride 10, 2 epochs; closed loop on objects 20 and 19).
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
 
 import matplotlib
@@ -65,6 +69,17 @@ SOURCE_ACC = (
 )
 SOURCE_P50 = "000 §Analysis of Grip State Estimation Networks / Fig. 9: accuracy lower at 50 kPa"
 SOURCE_O5 = "000 §Analysis of Grip State Estimation Networks / Fig. 9: object 5 the hardest"
+#: The closed-loop conditions: (name, starting supply [kPa], LSTM feedback, the arm's on_slip)
+LOOP_CONDITIONS = (
+    ("open loop 50 kPa", 50, False, "continue"),
+    ("feedback, lift continues", 50, True, "continue"),
+    ("feedback, set down and lift again", 50, True, "set_down"),
+    ("open loop 120 kPa", 120, False, "continue"),
+)
+ON_SLIP_TEXT = {
+    "continue": "keeps lifting (pressure feedback only)",
+    "set_down": "runs the lift back to the table while the chambers fill, then lifts again",
+}
 SOURCE_LOOP = (
     "issue 9 (000 leaves grip-state feedback as future work): starting at 50 kPa with feedback "
     "drops fewer objects than 50 kPa open loop while using less pressure than always-120 kPa"
@@ -128,6 +143,41 @@ def _fig9(cells: pd.DataFrame, objects: list[int], references: tuple[int, int]) 
             if i == 1:
                 ax.set_xlabel("query object")
     axes[0, 0].legend(fontsize=7, ncol=3)
+    return fig
+
+
+def _loop_example(loop: pd.DataFrame, objects: list[int]) -> int:
+    """The object to plot: the first that set-down feedback lifted and 50 kPa open loop
+    dropped, else the first object."""
+    ok = loop.set_index(["object", "condition"]).success
+    for o in objects:
+        if ok[(o, "feedback, set down and lift again")] and not ok[(o, "open loop 50 kPa")]:
+            return o
+    return objects[0]
+
+
+def _loop_figure(traces: dict, number: int) -> plt.Figure:
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    for condition, _, feedback, _ in LOOP_CONDITIONS:
+        r = traces[(number, condition)]
+        z = 1e3 * (r.object_position[:, 2] - r.object_position[0, 2])
+        (line,) = axes[0].plot(r.time, z, label=condition)
+        sp = r.supply_set_point
+        setpoint = np.full(r.time.size, r.chamber_pressure.max()) if sp is None else sp
+        axes[1].plot(r.time, setpoint / 1e3, color=line.get_color(), ls="--", lw=0.8)
+        axes[1].plot(r.time, r.chamber_pressure.max(axis=1) / 1e3, color=line.get_color())
+        if feedback:
+            axes[2].step(r.time, r.grip_state, where="post", color=line.get_color())
+    cfg_lift = traces[(number, LOOP_CONDITIONS[0][0])]
+    lift_start = cfg_lift.time[np.argmax(cfg_lift.phase == 1)]
+    for ax in axes:
+        ax.axvline(lift_start, color="k", ls=":", lw=0.8)
+    axes[0].set_ylabel("object rise [mm]")
+    axes[0].legend(fontsize=7)
+    axes[1].set_ylabel("pressure [kPa]\n(dashed: set point)")
+    axes[2].set_ylabel("predicted state")
+    axes[2].set_yticks([-1, 0, 1, 2], ["window filling", "stable", "shifting", "slipping"])
+    axes[2].set_xlabel("time [s]")
     return fig
 
 
@@ -380,16 +430,19 @@ def run(run: Run) -> None:
             failed = sorted(set(ds.object[at50 & ~ds.success].tolist()))
             ok = [o for o in sorted(set(ds.object[at50].tolist())) if o not in failed]
             loop_objects = failed + ok[:3]
-        rows = []
+        rows, traces = [], {}
         for number in loop_objects:
             seed = 10_000 + 100 * run.seed + number  # not a dataset trial's seed
-            for condition, p_kpa, pred in (
-                ("open loop 50 kPa", 50, None),
-                ("feedback from 50 kPa", 50, predictor),
-                ("open loop 120 kPa", 120, None),
-            ):
-                r = run_grasp_lift(_loop_config(number, p_kpa, seed), predictor=pred)
+            for condition, p_kpa, feedback, on_slip in LOOP_CONDITIONS:
+                cfg = _loop_config(number, p_kpa, seed)
+                r = run_grasp_lift(
+                    cfg,
+                    predictor=predictor if feedback else None,
+                    supervisor={"arm_time": cfg.lift_start} if feedback else None,
+                    on_slip=on_slip,
+                )
                 sp = r.supply_set_point
+                steps = [] if sp is None else np.flatnonzero(np.diff(sp) > 0) + 1
                 rows.append(
                     {
                         "condition": condition,
@@ -399,18 +452,23 @@ def run(run: Run) -> None:
                         "lift_height_m": float(r.lift_height),
                         "mean_set_point_kpa": float(p_kpa if sp is None else np.mean(sp) / 1e3),
                         "final_set_point_kpa": float(p_kpa if sp is None else sp[-1] / 1e3),
+                        "first_step_s": float(r.time[steps[0]]) if len(steps) else math.nan,
                         "slipping_predictions": (
                             -1 if r.grip_state is None else int(np.sum(r.grip_state == 2))
                         ),
+                        "trial_end_s": float(r.time[-1]),
                     }
                 )
+                traces[(number, condition)] = r
         loop = pd.DataFrame(rows)
         run.table(
             loop,
             "closed_loop",
-            "Closed loop: each object in three conditions (one trial each, same seed): "
-            "lifted, lift [m], mean and final supply set point [kPa], number of samples "
-            "the LSTM predicted slipping (-1: no estimator).",
+            "Closed loop: each object in four conditions (one trial each, same seed): lifted, "
+            "lift [m], mean (over the recording) and final supply set point [kPa], time of the "
+            "first step up [s] (NaN: none), number of samples the LSTM predicted slipping (-1: "
+            "no estimator), last recorded sample [s] (later than 3.09 s when the lift was set "
+            "down and lifted again).",
         )
         summary = (
             loop.groupby("condition", sort=False)
@@ -424,43 +482,56 @@ def run(run: Run) -> None:
         run.table(summary, "closed_loop_summary", "Drops and mean set point per condition.")
         d = summary.set_index("condition")
         drops50 = int(d.loc["open loop 50 kPa", "drops"])
-        drops_fb = int(d.loc["feedback from 50 kPa", "drops"])
-        fb = loop[loop.condition == "feedback from 50 kPa"]
-        slips = int(fb.slipping_predictions.sum())
-        run.compare(
-            quantity="objects dropped: 50 kPa open loop minus feedback from 50 kPa",
-            measured=float(drops50 - drops_fb),
-            paper=1.0,
-            unit="objects",
-            kind="at_least",
-            role="reproduced",
-            source=SOURCE_LOOP,
-            note=f"{drops50} vs {drops_fb} drops of {len(loop_objects)} objects "
-            f"({', '.join(str(o) for o in loop_objects)}); 'fewer' read as at least one fewer",
+        for condition, _, feedback, on_slip in LOOP_CONDITIONS:
+            if not feedback:
+                continue
+            drops_fb = int(d.loc[condition, "drops"])
+            run.compare(
+                quantity=f"objects dropped: 50 kPa open loop minus {condition}",
+                measured=float(drops50 - drops_fb),
+                paper=1.0,
+                unit="objects",
+                kind="at_least",
+                role="reproduced",
+                source=SOURCE_LOOP,
+                note=f"{drops50} vs {drops_fb} drops of {len(loop_objects)} objects "
+                f"({', '.join(str(o) for o in loop_objects)}); 'fewer' read as at least one "
+                f"fewer; on a step up the arm {ON_SLIP_TEXT[on_slip]}",
+            )
+            run.compare(
+                quantity=f"mean supply set point, {condition}",
+                measured=float(d.loc[condition, "mean_set_point_kpa"]),
+                paper=119.0,
+                unit="kPa",
+                kind="at_most",
+                role="reproduced",
+                source=SOURCE_LOOP,
+                note="always-120 kPa uses 120 kPa throughout; 'less' read as at least 1 kPa "
+                "less on average (time average over each recording, then over the objects)",
+            )
+        shown = _loop_example(loop, loop_objects)
+        run.figure(
+            _loop_figure(traces, shown),
+            "closed_loop_traces",
+            f"Closed loop on object {shown} ({ffa_object(shown).spec.name}): the object's rise, "
+            "the supply set point and the chamber pressure, and the LSTM's predicted grip state "
+            "(0 stable, 2 slipping), per condition; dotted: the lift's start.",
         )
-        run.compare(
-            quantity="mean supply set point with feedback from 50 kPa",
-            measured=float(d.loc["feedback from 50 kPa", "mean_set_point_kpa"]),
-            paper=119.0,
-            unit="kPa",
-            kind="at_most",
-            role="reproduced",
-            source=SOURCE_LOOP,
-            note="always-120 kPa uses 120 kPa throughout; 'less' read as at least 1 kPa less on "
-            "average",
-        )
+        fb = loop[loop.condition != "open loop 50 kPa"]
+        slips = int(fb[fb.slipping_predictions > 0].slipping_predictions.sum())
         run.note(
             f"Closed loop: the LSTM (seed {seeds[0]}) runs on the live taxel stream at 100 Hz "
             f"({1e3 * per_call:.2f} ms per window) -> GripStateEstimator -> "
-            "SlipPressureSupervisor (50 -> 80 -> 120 kPa on confirmed slipping). Drops: "
+            "SlipPressureSupervisor (50 -> 80 -> 120 kPa after 3 consecutive slipping "
+            "predictions, 0.2 s hold-off, armed from the lift's start: on the table the first "
+            "windows hold the fingers' own inflation). Drops: "
             + ", ".join(f"{c} {int(v)}" for c, v in d.drops.items())
-            + f". The network predicted slipping on {slips} samples over the feedback trials"
-            + (
-                " - it never predicted slipping, so feedback was the same as open loop at 50 kPa "
-                "(nothing was tuned to change that)."
-                if slips == 0
-                else "."
-            )
+            + f" (of {len(loop_objects)}). The network predicted slipping on {slips} samples "
+            "over the feedback trials. Why the arm matters: in this model a slip that has "
+            "started is not stopped by more pressure alone - the chambers need ~0.2 s per step "
+            "and the grip is lost within ~0.1-0.2 s of the slip's onset, so 'set down and lift "
+            "again' (the supervisor's hold_lift runs the lift back to the table while the "
+            "chambers fill, then lifts again) is the condition that can save an object."
         )
     finally:
         torch.set_num_threads(threads)

@@ -40,6 +40,32 @@ def test_supervisor_steps_up_on_a_confirmed_slip_and_never_down() -> None:
     assert np.all(np.diff(levels) >= 0)
 
 
+def test_supervisor_ignores_slips_before_arm_time_and_holds_the_lift_after_a_step() -> None:
+    """Constant SLIPPING from t = 0 with arm_time 0.1 s: the first step comes on the third armed
+    sample (the update at t = 0.12 s, which a logger sees from its next sample, 0.13 s: Drake
+    publishes a time's loggers before that time's discrete updates), the second 0.2 s later;
+    hold_lift is 1 for the 0.2 s after each step."""
+    builder = DiagramBuilder()
+    src = builder.AddSystem(ConstantVectorSource([2.0]))
+    sup = builder.AddSystem(SlipPressureSupervisor(confirm=3, hold_off=0.2, arm_time=0.1))
+    builder.Connect(src.get_output_port(), sup.get_grip_state_input_port())
+    p_log = LogVectorOutput(sup.get_supply_pressure_output_port(), builder, 0.01)
+    h_log = LogVectorOutput(sup.get_hold_lift_output_port(), builder, 0.01)
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(0.8)
+    ctx = sim.get_context()
+    t = p_log.FindLog(ctx).sample_times()
+    p, hold = p_log.FindLog(ctx).data()[0], h_log.FindLog(ctx).data()[0]
+    first = t[np.argmax(p > 50e3)]
+    second = t[np.argmax(p > 80e3)]
+    assert first == pytest.approx(0.13) and second == pytest.approx(0.33)
+    assert p[-1] == 120e3
+    np.testing.assert_array_equal(hold, ((t >= 0.13 - 1e-9) & (t < 0.53 - 1e-9)).astype(float))
+    assert (
+        SlipPressureSupervisor(arm_time=0.1).step(np.array([0.0, 0.0, np.inf]), 2, 0.05)[1] == 0.0
+    )  # a slip before arm_time is not counted
+
+
 def test_supervisor_errors() -> None:
     with pytest.raises(ValueError, match="levels"):
         SlipPressureSupervisor(levels=(80e3, 50e3))
@@ -47,6 +73,8 @@ def test_supervisor_errors() -> None:
         SlipPressureSupervisor(confirm=0)
     with pytest.raises(ValueError, match="hold_off"):
         SlipPressureSupervisor(hold_off=-1.0)
+    with pytest.raises(ValueError, match="arm_time"):
+        SlipPressureSupervisor(arm_time=float("nan"))
 
 
 def test_estimator_waits_for_a_full_window_then_predicts_on_it() -> None:
@@ -139,3 +167,43 @@ def test_closed_loop_rig_raises_the_supply_on_a_scripted_slip() -> None:
     assert set(np.unique(r.supply_set_point)) == {50e3, 80e3, 120e3}
     assert r.chamber_pressure[before & (r.time > 1.5)].max() <= 50e3 + 100.0
     assert r.chamber_pressure[-1].max() > 100e3  # filling toward 120 kPa at the end
+
+
+def test_closed_loop_rig_sets_the_object_down_and_lifts_again_on_a_scripted_slip() -> None:
+    """on_slip="set_down" with a scripted slip 0.1 s into the lift, one step 50 -> 120 kPa: the
+    lift's task clock runs back to the lift's start, waits, then completes; the trial runs past
+    the nominal end so that the hold lifted is as long as without the set-down; the phases follow
+    the task clock. The drink can is lifted."""
+    clock = {"n": 0}
+
+    def scripted(window: np.ndarray) -> np.ndarray:
+        clock["n"] += 1
+        t = 0.49 + 0.01 * (clock["n"] - 1)
+        return np.array([0.0, 0.0, 1.0]) if abs(t - 1.9) < 0.005 else np.array([1.0, 0.0, 0.0])
+
+    can = ffa_object(6)
+    cfg = GraspLiftConfig(obj=can.spec, pose=can.pose, supply_pressure=50e3)
+    with pytest.raises(ValueError, match="on_slip"):
+        run_grasp_lift(cfg, predictor=scripted, on_slip="drop")
+    with pytest.raises(ValueError, match="needs a predictor"):
+        run_grasp_lift(cfg, on_slip="set_down")
+    with pytest.raises(ValueError, match="need a predictor"):
+        run_grasp_lift(cfg, supervisor={"confirm": 1})
+    r = run_grasp_lift(
+        cfg,
+        predictor=scripted,
+        supervisor={"levels": (50e3, 120e3), "confirm": 1, "arm_time": cfg.lift_start},
+        on_slip="set_down",
+    )
+    assert r.task_time is not None
+    step = r.time[np.argmax(r.supply_set_point > 50e3)]
+    assert step == pytest.approx(1.91, abs=0.011)
+    after = r.time > step
+    # back down (the 10 ms log may miss the instant at the start: within 10 ms of it, with the
+    # rate ramping at 10 /s, the clock moves <= 10 /s x (0.01 s)^2 / 2 = 0.5 ms)
+    assert r.task_time[after].min() == pytest.approx(cfg.lift_start, abs=1e-3)
+    assert r.task_time[-1] == pytest.approx(cfg.duration, abs=0.011)  # same end in task time
+    assert r.time[-1] > cfg.duration + 0.2  # the set-down took real time
+    lifted = r.phase == 2
+    assert np.all(r.task_time[lifted] >= cfg.lift_start + cfg.lift_time - 1e-9)
+    assert r.success

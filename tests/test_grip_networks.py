@@ -297,6 +297,52 @@ def test_training_rejects_bad_targets_and_settings():
         gt.train(_net("lstm"), bad, np.zeros(8, int), epochs=1)
 
 
+def test_training_standardises_inputs_from_the_training_examples_only():
+    # taxels at ~2.5 V with per-taxel spreads from 0 (never loaded) to 0.5 V, as the hand's
+    rng = np.random.default_rng(13)
+    spread = np.linspace(0.0, 0.5, gn.N_TAXELS).astype(np.float32)
+    x = 2.5 + spread * _windows(rng, 40)
+    xv = 100.0 + _windows(rng, 10)  # validation far off: must not enter the statistics
+    r = gt.train(
+        _net("siamese"),
+        (x, x[::-1].copy()),
+        rng.integers(0, 2, 40),
+        epochs=1,
+        seed=0,
+        validation=((xv, xv), rng.integers(0, 2, 10)),
+    )
+    enc = r.model.encoder
+    flat = x.reshape(-1, gn.N_TAXELS).astype(np.float64)
+    np.testing.assert_allclose(enc.input_mean.numpy(), flat.mean(0), rtol=1e-6)
+    expected_scale = np.maximum(flat.std(0), gt.SCALE_FLOOR)
+    np.testing.assert_allclose(enc.input_scale.numpy(), expected_scale, rtol=1e-5)
+    assert enc.input_scale[0].item() == pytest.approx(5.0 / 1024)  # the constant taxel: 1 LSB
+    assert r.settings["standardise"] is True
+    # the network on raw volts equals the same weights on standardised inputs with identity
+    # standardisation
+    plain = gn.build_network("siamese")
+    state = {k: v.clone() for k, v in r.model.state_dict().items()}
+    state["encoder.input_mean"] = torch.zeros(gn.N_TAXELS)
+    state["encoder.input_scale"] = torch.ones(gn.N_TAXELS)
+    plain.load_state_dict(state)
+    z = ((x - enc.input_mean.numpy()) / enc.input_scale.numpy()).astype(np.float32)
+    np.testing.assert_allclose(
+        gt.predict(r.model, (x, x)), gt.predict(plain, (z, z)), rtol=1e-5, atol=1e-6
+    )
+    # off: the buffers stay the identity
+    off = gt.train(_net("lstm"), x, rng.integers(0, 3, 40), epochs=1, standardise=False)
+    assert torch.equal(off.model.encoder.input_mean, torch.zeros(gn.N_TAXELS))
+    assert torch.equal(off.model.encoder.input_scale, torch.ones(gn.N_TAXELS))
+
+
+def test_standardisation_rejects_bad_values():
+    enc = gn.LSTMEncoder()
+    with pytest.raises(ValueError, match="20 values"):
+        enc.set_standardisation(np.zeros(3), np.ones(3))
+    with pytest.raises(ValueError, match="> 0"):
+        enc.set_standardisation(np.zeros(20), np.zeros(20))
+
+
 # --- save / load ----------------------------------------------------------------------------
 
 
@@ -314,6 +360,8 @@ def test_save_load_round_trip(tmp_path, kind):
     assert meta["provenance"]["training"]["seed"] == 5
     assert meta["provenance"]["dataset_fingerprint"] == gt.fingerprint(targets)
     np.testing.assert_array_equal(gt.predict(loaded, inputs), gt.predict(result.model, inputs))
+    assert torch.equal(loaded.encoder.input_scale, result.model.encoder.input_scale)
+    assert not torch.equal(loaded.encoder.input_scale, torch.ones(gn.N_TAXELS))
 
 
 def test_load_errors(tmp_path):

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -16,7 +18,12 @@ from workbench.learning.grip_networks import build_network  # noqa: E402
 from workbench.learning.grip_predictor import LSTMPredictor  # noqa: E402
 from workbench.learning.grip_training import load_model, predict  # noqa: E402
 
-CONDITIONS = {"open loop 50 kPa", "feedback from 50 kPa", "open loop 120 kPa"}
+CONDITIONS = {
+    "open loop 50 kPa",
+    "feedback, lift continues",
+    "feedback, set down and lift again",
+    "open loop 120 kPa",
+}
 
 
 def test_predictor_matches_predict_and_checks_its_input() -> None:
@@ -55,11 +62,12 @@ def test_quick_run_comparisons_weights_and_closed_loop(quick_run) -> None:
         ):
             assert q in quantities, q
             assert math.isfinite(float(quantities[q]["measured"])), q
-    for q in (
-        "objects dropped: 50 kPa open loop minus feedback from 50 kPa",
-        "mean supply set point with feedback from 50 kPa",
-    ):
-        assert math.isfinite(float(quantities[q]["measured"])), q
+    for condition in ("feedback, lift continues", "feedback, set down and lift again"):
+        for q in (
+            f"objects dropped: 50 kPa open loop minus {condition}",
+            f"mean supply set point, {condition}",
+        ):
+            assert math.isfinite(float(quantities[q]["measured"])), q
 
     # saved weights reload and predict like the run's own check
     assert summary["metrics"]["reload_identical"] is True
@@ -79,4 +87,27 @@ def test_quick_run_comparisons_weights_and_closed_loop(quick_run) -> None:
     assert set(loop.condition) == CONDITIONS
     assert set(loop.object) == {19, 20}
     assert (loop[loop.condition == "open loop 120 kPa"].mean_set_point_kpa == 120).all()
+    fb = loop[loop.condition.str.startswith("feedback")]
+    assert fb.mean_set_point_kpa.between(50, 120).all()
+    assert (loop[~loop.condition.str.startswith("feedback")].slipping_predictions == -1).all()
     assert (run_dir / "accuracy_fig9.png").is_file()
+    assert (run_dir / "closed_loop_traces.png").is_file()
+
+
+def test_without_torch_the_cli_names_the_extra(tmp_path) -> None:
+    """In a fresh interpreter where `import torch` fails, `workbench run grip-state-networks`
+    fails with a message naming the extra (a subprocess: this one already holds torch)."""
+    code = (  # a finder that fails every torch import, as when torch is not installed
+        "import sys\n"
+        "class NoTorch:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] == 'torch':\n"
+        "            raise ModuleNotFoundError(f'No module named {name!r}')\n"
+        "sys.meta_path.insert(0, NoTorch())\n"
+        "from workbench.cli import main\n"
+        f"raise SystemExit(main(['run', 'grip-state-networks', '--quick', '--out', "
+        f"{str(tmp_path)!r}, '--no-progress']))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 1, done.stderr
+    assert "`learning` extra" in done.stderr and 'pip install ".[learning]"' in done.stderr

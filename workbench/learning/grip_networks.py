@@ -45,6 +45,17 @@ reference 2 (:func:`lambda_triplet`, used by :class:`TripletLSTM`). Eq. (1) is u
 the signed difference D_S = f(x_q) - f(x_ref) (the text calls it a distance; a linear head on the
 signed difference can still learn it, and we do not second-guess a consistent equation).
 
+Input standardisation (DECISION; 000 does not say how the taxel voltages enter the network).
+Every encoder first maps each taxel's voltage to (v - mean_k) / scale_k with per-taxel buffers
+``input_mean`` and ``input_scale`` [V] (default 0 and 1: raw volts), which
+``workbench.learning.grip_training.train`` sets from the training examples (mean and standard
+deviation over all their samples, the scale floored at one ADC step). Why: the unloaded taxels
+read ~2.5 V and a slip changes a loaded taxel by tens of millivolts, a 1 % change of the raw
+input; measured on the 300-trial dataset, one LSTM (seed 0, 8 epochs) scored 84.7 % on raw volts
+and 89.0 % standardised, and standardised it flags a slip 0.05-0.1 s after its label starts
+instead of only once the object falls. The buffers are part of the state dict, so a saved
+network carries its own statistics. All branches share the encoder and hence its statistics.
+
 Importing this module needs torch (the ``learning`` extra); without it the import raises an
 ImportError naming the extra (:data:`TORCH_MISSING_MESSAGE`, :func:`require_torch`).
 """
@@ -151,6 +162,29 @@ class LSTMEncoder(nn.Module):
         self.hidden = hidden
         self.layers = layers
         self.lstm = nn.LSTM(n_inputs, hidden, num_layers=layers, batch_first=True)
+        # [V] per-input standardisation (module docstring); identity until set
+        self.register_buffer("input_mean", torch.zeros(n_inputs))
+        self.register_buffer("input_scale", torch.ones(n_inputs))
+
+    def set_standardisation(self, mean: Any, scale: Any) -> None:
+        """Set the per-input offset and scale [V] applied before the LSTM: (x - mean) / scale.
+
+        Raises:
+            ValueError: not ``n_inputs`` finite values each, or a scale <= 0.
+        """
+        m = torch.as_tensor(mean, dtype=torch.float32).reshape(-1)
+        s = torch.as_tensor(scale, dtype=torch.float32).reshape(-1)
+        if m.shape != (self.n_inputs,) or s.shape != (self.n_inputs,):
+            raise ValueError(
+                f"LSTMEncoder.set_standardisation: mean and scale need {self.n_inputs} values "
+                f"each, got {tuple(m.shape)} and {tuple(s.shape)}."
+            )
+        if not (torch.isfinite(m).all() and torch.isfinite(s).all() and (s > 0).all()):
+            raise ValueError(
+                "LSTMEncoder.set_standardisation: mean must be finite and scale finite and > 0."
+            )
+        self.input_mean.copy_(m)
+        self.input_scale.copy_(s)
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if x.dim() != 3 or x.shape[-1] != self.n_inputs:
@@ -158,7 +192,7 @@ class LSTMEncoder(nn.Module):
                 f"LSTMEncoder: expected windows of shape (batch, time, {self.n_inputs}), "
                 f"got {tuple(x.shape)}."
             )
-        _, (h, _) = self.lstm(x)
+        _, (h, _) = self.lstm((x - self.input_mean) / self.input_scale)
         return h[-1]
 
 

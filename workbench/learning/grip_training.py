@@ -32,6 +32,12 @@ split") holds out the *last* fraction of the examples in the given order, like K
 windows of one trial overlap in 49 of 50 samples. The weights of the epoch with the lowest
 validation loss are kept (and early stopping after ``patience`` epochs without improvement);
 with no validation data the last epoch's weights are kept.
+
+Standardisation. With ``standardise=True`` (default) the encoder's per-taxel offset and scale
+(``grip_networks`` module docstring) are set before the first epoch from the training examples
+only (never the validation or test ones): the mean and standard deviation over every sample of
+every training window and branch, the scale floored at :data:`SCALE_FLOOR`, one step of the
+taxels' 10-bit ADC (``workbench.params.taxels``), so a taxel that never changes is not blown up.
 """
 
 from __future__ import annotations
@@ -67,12 +73,14 @@ __all__ = [
     "DEFAULT_PATIENCE",
     "FORMAT",
     "FORMAT_VERSION",
+    "SCALE_FLOOR",
     "EpochLog",
     "LoadedModel",
     "ModelFileError",
     "TrainResult",
     "deterministic",
     "fingerprint",
+    "input_statistics",
     "load_model",
     "predict",
     "save_model",
@@ -92,8 +100,10 @@ DEFAULT_EPOCHS = 8
 DEFAULT_BATCH_SIZE = 256  # windows per batch (larger batches amortise the per-step LSTM cost)
 DEFAULT_LR = 3e-3  # Adam learning rate
 DEFAULT_PATIENCE = 3  # epochs without validation improvement before stopping
+#: [V] smallest standardisation scale: one LSB of the 10-bit, 5 V taxel ADC (4.883 mV)
+SCALE_FLOOR = 5.0 / 2**10
 FORMAT = "workbench-grip-network"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2  # 2: the encoder's standardisation buffers are part of the state dict
 
 
 class ModelFileError(ValueError):
@@ -267,6 +277,24 @@ def _evaluate(
     return loss_sum / m, correct / m
 
 
+def input_statistics(branches: list[torch.Tensor]) -> tuple[np.ndarray, np.ndarray]:
+    """Per-input mean and scale [V] over every sample of every window of ``branches`` (each
+    (M, T, n)): the standard deviation, floored at :data:`SCALE_FLOOR`; float64 sums."""
+    n = branches[0].shape[-1]
+    total = torch.zeros(n, dtype=torch.float64)
+    square = torch.zeros(n, dtype=torch.float64)
+    count = 0
+    for x in branches:
+        for lo in range(0, x.shape[0], 4096):  # chunks: no float64 copy of a whole branch
+            flat = x[lo : lo + 4096].reshape(-1, n).to(torch.float64)
+            total += flat.sum(dim=0)
+            square += (flat * flat).sum(dim=0)
+            count += flat.shape[0]
+    mean = total / count
+    var = torch.clamp(square / count - mean * mean, min=0.0)
+    return mean.numpy(), np.maximum(torch.sqrt(var).numpy(), SCALE_FLOOR)
+
+
 def _positive_int(name: str, value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"train: {name} must be an int >= 1, got {value!r}.")
@@ -287,6 +315,7 @@ def train(
     validation: tuple[Any, Any] | None = None,
     threads: int | None = 1,
     reset: bool = True,
+    standardise: bool = True,
     progress: Callable[[EpochLog], None] | None = None,
 ) -> TrainResult:
     """Train ``model`` with Adam on windows, keeping the best-validation weights.
@@ -306,6 +335,8 @@ def train(
         validation: explicit (inputs, targets) for validation; then ``val_fraction`` is unused.
         threads: intra-op CPU threads during training (None: leave torch's setting).
         reset: re-draw the initial weights from ``seed`` (False: continue from the current ones).
+        standardise: set the encoder's input standardisation from the training examples
+            (module docstring); False leaves it as it is.
         progress: called with each epoch's :class:`EpochLog`.
 
     Raises:
@@ -347,7 +378,13 @@ def train(
         "threads": threads,
         "reset": bool(reset),
         "optimiser": "Adam",
+        "standardise": bool(standardise),
     }
+    if standardise:
+        mean, scale = input_statistics(xs)
+        model.encoder.set_standardisation(mean, scale)
+        settings["input_mean_v"] = [round(float(v), 6) for v in mean]
+        settings["input_scale_v"] = [round(float(v), 6) for v in scale]
     history: list[EpochLog] = []
     start = time.perf_counter()
     with deterministic(seed, threads) as generator:

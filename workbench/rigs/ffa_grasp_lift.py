@@ -72,7 +72,7 @@ from __future__ import annotations
 
 import math
 import time as _time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -126,6 +126,7 @@ from workbench.rigs.grip_labels import G0, label_grip_states
 from workbench.systems.grip_pressure_supervisor import SlipPressureSupervisor
 from workbench.systems.grip_state_estimator import GripStateEstimator
 from workbench.systems.object_imu import IMU_NOISE_STD, ObjectIMU
+from workbench.systems.pausable_trajectory import PausableTrajectory
 
 __all__ = [
     "POSES",
@@ -155,6 +156,15 @@ _R_WP_SIDE = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1
 CARRIAGE_MASS = 1.0
 #: [N/m], [N s/m] the lift's PD gains (module docstring).
 LIFT_KP, LIFT_KD = 1e5, 700.0
+#: [s] ramp of the lift's task-clock rate when the closed loop pauses the lift (ASSUMPTION: from
+#: the peak rise speed 1.875 x 50 mm / 1 s = 94 mm/s to rest in 0.1 s is <= 0.94 m/s^2, ~0.1 g,
+#: where an instant stop would jolt the object through the stiff lift servo)
+LIFT_PAUSE_RAMP = 0.1
+#: What the arm does when the closed loop steps the pressure up (:func:`build_grasp_lift_diagram`)
+ON_SLIP = ("continue", "pause", "set_down")
+#: [s] longest a paused closed-loop trial runs past its nominal end (a lift that is still held
+#: then ends there)
+LIFT_PAUSE_BUDGET = 2.0
 #: The label rule's settings (:func:`workbench.rigs.grip_labels.label_grip_states`): 000's 5 %
 #: threshold; the 1 g floor of its denominator (module docstring, "Outcome"); the fluctuation
 #: window [s] and count of its defaults.
@@ -331,18 +341,31 @@ def build_grasp_lift_diagram(
     config: GraspLiftConfig,
     meshcat: Meshcat | None = None,
     predictor: Callable[[np.ndarray], np.ndarray] | None = None,
-    levels: Sequence[float] | None = None,
+    supervisor: Mapping[str, Any] | None = None,
+    on_slip: str = "continue",
 ) -> GraspLiftDiagram:
     """The trial's diagram (module docstring); fingers at their default rest curl (see
     :func:`seat` for the seat).
 
     With a ``predictor`` ((50, 20) taxel window [V] -> (3) probabilities), the closed loop of
     issue 9: :class:`~workbench.systems.grip_state_estimator.GripStateEstimator` on the taxels
-    -> :class:`~workbench.systems.grip_pressure_supervisor.SlipPressureSupervisor` (set points
-    ``levels`` [Pa], default 50/80/120 kPa, starting at the first) -> the regulator set point of
+    -> :class:`~workbench.systems.grip_pressure_supervisor.SlipPressureSupervisor` (keyword
+    arguments ``supervisor``, e.g. ``{"levels": (50e3, 120e3), "arm_time": config.lift_start}``;
+    default its defaults: 50/80/120 kPa, starting at the first) -> the regulator set point of
     every active finger; ``config.supply_pressure`` is then ignored. Loggers "grip_state" and
-    "supply_set_point" record it.
+    "supply_set_point" record it. ``on_slip`` (:data:`ON_SLIP`) is what the arm does when the
+    supervisor steps the pressure up: "continue" the lift; "pause" it while the chambers fill
+    (the supervisor's ``hold_lift``); "set_down": run the lift back to the table, wait there for
+    the chambers, lift again. For "pause" and "set_down" the lift follows its rise on a task clock
+    (:class:`~workbench.systems.pausable_trajectory.PausableTrajectory`, ramp
+    :data:`LIFT_PAUSE_RAMP`); logger "task_time" records it.
     """
+    if on_slip not in ON_SLIP:
+        raise ValueError(f"on_slip = {on_slip!r} must be one of {ON_SLIP}.")
+    if on_slip != "continue" and predictor is None:
+        raise ValueError(f"on_slip = {on_slip!r} needs a predictor: only the closed loop reacts.")
+    if supervisor is not None and predictor is None:
+        raise ValueError("supervisor settings need a predictor: only the closed loop has one.")
     cfg = config
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(
@@ -393,24 +416,36 @@ def build_grasp_lift_diagram(
     feedback = {}
     if predictor is not None:
         estimator = builder.AddSystem(GripStateEstimator(predictor))
-        supervisor = builder.AddSystem(
-            SlipPressureSupervisor() if levels is None else SlipPressureSupervisor(levels)
-        )
+        slip_supervisor = builder.AddSystem(SlipPressureSupervisor(**dict(supervisor or {})))
         builder.Connect(handles.taxel_voltage, estimator.get_taxel_voltage_input_port())
         builder.Connect(
-            estimator.get_grip_state_output_port(), supervisor.get_grip_state_input_port()
+            estimator.get_grip_state_output_port(), slip_supervisor.get_grip_state_input_port()
         )
         assert handles.supply_pressure is not None
-        builder.Connect(supervisor.get_supply_pressure_output_port(), handles.supply_pressure)
+        builder.Connect(slip_supervisor.get_supply_pressure_output_port(), handles.supply_pressure)
         feedback = {
             "grip_state": estimator.get_grip_state_output_port(),
-            "supply_set_point": supervisor.get_supply_pressure_output_port(),
+            "supply_set_point": slip_supervisor.get_supply_pressure_output_port(),
         }
 
     z0 = float(X_WP.translation()[2])
     rise = min_jerk_quintic([z0], [z0 + cfg.lift_height], cfg.lift_time, t0=cfg.lift_start)
-    lift_source = builder.AddSystem(TrajectorySource(rise.trajectory, output_derivative_order=1))
-    builder.Connect(lift_source.get_output_port(), plant.get_desired_state_input_port(lift))
+    if on_slip != "continue":
+        clock = builder.AddSystem(
+            PausableTrajectory(
+                rise.trajectory,
+                ramp_time=LIFT_PAUSE_RAMP,
+                period=cfg.time_step,
+                rewind=on_slip == "set_down",
+            )
+        )
+        builder.Connect(slip_supervisor.get_hold_lift_output_port(), clock.get_hold_input_port())
+        lift_reference = clock.get_state_output_port()
+        feedback["task_time"] = clock.get_task_time_output_port()
+    else:
+        source = builder.AddSystem(TrajectorySource(rise.trajectory, output_derivative_order=1))
+        lift_reference = source.get_output_port()
+    builder.Connect(lift_reference, plant.get_desired_state_input_port(lift))
     g = float(-plant.gravity_field().gravity_vector()[2])
     feedforward = (CARRIAGE_MASS + cfg.hand.total_mass) * g
     builder.Connect(
@@ -578,6 +613,8 @@ class GraspLiftResult:
             of the object along world x (out from the palm) and y. wall_time: [s].
         grip_state, supply_set_point: (T) the estimator's state (-1 while its window fills)
             and the supervisor's set point [Pa], in the closed loop; else None.
+        task_time: (T) [s] the lift's task clock when the closed loop could pause or set down
+            the lift (``on_slip``); else None (it equals ``time``).
     """
 
     time: np.ndarray
@@ -596,6 +633,7 @@ class GraspLiftResult:
     wall_time: float
     grip_state: np.ndarray | None = None
     supply_set_point: np.ndarray | None = None
+    task_time: np.ndarray | None = None
 
 
 def _tilt(quaternions: np.ndarray) -> np.ndarray:
@@ -613,19 +651,34 @@ def run_grasp_lift(
     config: GraspLiftConfig,
     meshcat: Meshcat | None = None,
     predictor: Callable[[np.ndarray], np.ndarray] | None = None,
-    levels: Sequence[float] | None = None,
+    supervisor: Mapping[str, Any] | None = None,
+    on_slip: str = "continue",
 ) -> GraspLiftResult:
     """Simulate one trial (module docstring) and return its recording and outcome; with a
-    ``predictor``, in the closed loop of :func:`build_grasp_lift_diagram`."""
+    ``predictor``, in the closed loop of :func:`build_grasp_lift_diagram` (``supervisor``:
+    the SlipPressureSupervisor's keyword arguments; ``on_slip``: what the arm does on a step).
+    A trial whose lift was paused or set down runs until its task clock reaches the nominal end
+    (the same hold lifted after a lift that took longer), at most :data:`LIFT_PAUSE_BUDGET`
+    past it; its phases follow the task clock."""
     start = _time.perf_counter()
-    built = build_grasp_lift_diagram(config, meshcat, predictor, levels)
+    built = build_grasp_lift_diagram(config, meshcat, predictor, supervisor, on_slip)
+    clocked = on_slip != "continue"
     simulator = Simulator(built.diagram)
     context = simulator.get_mutable_context()
     seats, shift = seat(built, context)
     simulator.Initialize()
     simulator.AdvanceTo(config.duration)
+    end = config.duration
+    if clocked:
+        clock = built.loggers["task_time"]
+        while clock.FindLog(context).data()[0, -1] < config.duration - 1e-9:
+            if end >= config.duration + LIFT_PAUSE_BUDGET - 1e-9:
+                break
+            end = round(end + 0.01, 9)
+            simulator.AdvanceTo(end)
+        end = float(clock.FindLog(context).sample_times()[-1]) + 1e-3
     t_all = built.loggers["imu"].FindLog(context).sample_times()
-    keep = (t_all >= config.settle_time - 1e-9) & (t_all < config.duration - 1e-9)
+    keep = (t_all >= config.settle_time - 1e-9) & (t_all < end - 1e-9)
 
     def log(name: str) -> np.ndarray:
         return built.loggers[name].FindLog(context).data().T[keep]
@@ -634,9 +687,10 @@ def run_grasp_lift(
     state = log("object_state")  # (q: w x y z px py pz, v)
     position = state[:, 4:7]
     imu = log("imu")
+    task_time = log("task_time")[:, 0] if clocked else t
     phase = np.zeros(t.size, dtype=int)
-    phase[t >= config.lift_start - 1e-9] = 1
-    phase[t >= config.lift_start + config.lift_time - 1e-9] = 2
+    phase[task_time >= config.lift_start - 1e-9] = 1
+    phase[task_time >= config.lift_start + config.lift_time - 1e-9] = 2
     rise = float(position[-1, 2] - position[0, 2])
     tilt = _tilt(state[:, :4])
     return GraspLiftResult(
@@ -665,6 +719,7 @@ def run_grasp_lift(
         supply_set_point=(
             log("supply_set_point")[:, 0] if "supply_set_point" in built.loggers else None
         ),
+        task_time=task_time if clocked else None,
         wall_time=time_elapsed(start),
     )
 

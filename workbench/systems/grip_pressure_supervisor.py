@@ -5,10 +5,16 @@ control system ... lower pneumatic pressure (50 kPa) for lightweight objects". H
 starts at the lowest of ``levels`` (000's 50, 80, 120 kPa) and steps up one level each time the
 estimator's ``grip_state`` reads SLIPPING (2) for ``confirm`` consecutive samples (ASSUMPTION: 3
 samples, 30 ms, against a one-sample misprediction); after a step it waits ``hold_off`` (0.2 s,
-ASSUMPTION: the chambers fill in ~0.2 s) before it can step again. It never lowers the pressure
-within a grasp (a release is the operator's decision). Output ``supply_pressure`` (1) [Pa gauge],
-the regulator set point of :class:`~workbench.systems.pneumatic_chamber.PneumaticChambers`
-(``supply_pressure_input=True``).
+ASSUMPTION: the chambers fill in ~0.2 s) before it can step again. Predictions before
+``arm_time`` are ignored (default 0: always armed; the grasp-and-lift analysis arms it at the
+lift's start, when the grip first carries the object: on the table the fingers' own inflation
+moves the taxels and the first windows, which hold the inflation, are the least reliable).
+It never lowers the pressure
+within a grasp (a release is the operator's decision). Outputs: ``supply_pressure`` (1) [Pa
+gauge], the regulator set point of :class:`~workbench.systems.pneumatic_chamber.PneumaticChambers`
+(``supply_pressure_input=True``); ``hold_lift`` (1), 1 during the ``hold_off`` after a step and 0
+otherwise, for a rig that pauses the arm while the chambers fill
+(:class:`~workbench.systems.pausable_trajectory.PausableTrajectory`).
 """
 
 from __future__ import annotations
@@ -34,12 +40,14 @@ class SlipPressureSupervisor(LeafSystem):
         - grip_state
         output_ports:
         - supply_pressure
+        - hold_lift
 
     Args:
         levels: [Pa gauge] increasing set points, > 0 (000: 50, 80, 120 kPa).
         confirm: consecutive SLIPPING samples that trigger a step (>= 1).
         hold_off: [s] >= 0 after a step before the next.
         period: [s] sample period (> 0; the estimator's).
+        arm_time: [s] >= 0: SLIPPING samples before this time are not counted.
     """
 
     def __init__(
@@ -48,6 +56,7 @@ class SlipPressureSupervisor(LeafSystem):
         confirm: int = 3,
         hold_off: float = 0.2,
         period: float = 0.01,
+        arm_time: float = 0.0,
     ) -> None:
         super().__init__()
         lv = [float(x) for x in levels]
@@ -63,6 +72,9 @@ class SlipPressureSupervisor(LeafSystem):
             raise ValueError(f"hold_off = {hold_off!r} s must be finite and >= 0.")
         if not (math.isfinite(period) and period > 0):
             raise ValueError(f"period = {period!r} s must be finite and > 0.")
+        if not (math.isfinite(arm_time) and arm_time >= 0):
+            raise ValueError(f"arm_time = {arm_time!r} s must be finite and >= 0.")
+        self._arm = float(arm_time)
         self._levels = np.array(lv)
         self._confirm, self._hold, self._h = confirm, float(hold_off), float(period)
         self._grip = self.DeclareVectorInputPort("grip_state", 1)
@@ -73,6 +85,14 @@ class SlipPressureSupervisor(LeafSystem):
             "supply_pressure",
             1,
             self._calc,
+            prerequisites_of_calc={self.xd_ticket()},
+        )
+        self._hold_out = self.DeclareVectorOutputPort(
+            "hold_lift",
+            1,
+            lambda c, o: o.SetFromVector(
+                [1.0 if c.get_discrete_state(self._state).value()[2] < self._hold - 1e-12 else 0.0]
+            ),
             prerequisites_of_calc={self.xd_ticket()},
         )
 
@@ -86,11 +106,16 @@ class SlipPressureSupervisor(LeafSystem):
     def get_supply_pressure_output_port(self) -> OutputPort:
         return self._out
 
-    def step(self, state: np.ndarray, grip_state: float) -> np.ndarray:
-        """The next (level, count, since) from ``state`` and one grip-state sample."""
+    def get_hold_lift_output_port(self) -> OutputPort:
+        return self._hold_out
+
+    def step(self, state: np.ndarray, grip_state: float, time: float = math.inf) -> np.ndarray:
+        """The next (level, count, since) from ``state`` and one grip-state sample at ``time``
+        [s] (default: armed)."""
         level, count, since = (float(v) for v in state)
         since += self._h
-        count = count + 1.0 if round(grip_state) == SLIPPING else 0.0
+        slipping = round(grip_state) == SLIPPING and time >= self._arm - 1e-12
+        count = count + 1.0 if slipping else 0.0
         if count >= self._confirm and since >= self._hold and level < self._levels.size - 1:
             level, count, since = level + 1.0, 0.0, 0.0
         return np.array([level, count, since])
@@ -98,7 +123,9 @@ class SlipPressureSupervisor(LeafSystem):
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
         x = context.get_discrete_state(self._state).value()
         g = float(self._grip.Eval(context)[0])
-        discrete_state.get_mutable_vector(self._state).SetFromVector(self.step(x, g))
+        discrete_state.get_mutable_vector(self._state).SetFromVector(
+            self.step(x, g, context.get_time())
+        )
 
     def _calc(self, context: Context, output) -> None:
         level = int(context.get_discrete_state(self._state).value()[0])
