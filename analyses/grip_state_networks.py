@@ -9,8 +9,9 @@ training ``workbench.learning.grip_networks`` / ``grip_training``, the closed lo
 ``workbench.learning.grip_predictor.LSTMPredictor``. The closed loop runs each object in four
 conditions (:data:`LOOP_CONDITIONS`): 50 kPa open loop; LSTM feedback from 50 kPa with the lift
 continuing; LSTM feedback from 50 kPa where, on each step up, the arm sets the object back down
-while the chambers fill and lifts again (``on_slip="set_down"``); 120 kPa open loop. Full run: the 300 trials, 3 training seeds
-per network, windows at stride :data:`FULL_STRIDE`, :data:`FULL_EPOCHS` epochs. ``--quick``: a
+while the chambers fill and lifts again (``on_slip="set_down"``); 120 kPa open loop. Full run:
+the 300 trials, 3 training seeds per network, windows at stride :data:`FULL_STRIDE`,
+:data:`FULL_EPOCHS` epochs. ``--quick``: a
 reduced protocol that still runs every step (first set 5, 6, 19, 20 x 3 pressures x 5 trials,
 second set 9, 13 x 3 x 2 trials; 1 seed, stride 10, 2 epochs; closed loop on objects 20 and 19).
 Needs the ``learning`` extra (torch).
@@ -34,7 +35,12 @@ from workbench.analyses import main
 from workbench.learning.grip_dataset import load_dataset
 from workbench.params.ffa_objects import ffa_object, trial_spec
 from workbench.rigs.ffa_dataset import PRESSURES_KPA, dataset_specs, write_grip_dataset
-from workbench.rigs.ffa_grasp_lift import GraspLiftConfig, grasp_lift_trial, run_grasp_lift
+from workbench.rigs.ffa_grasp_lift import (
+    GraspLiftConfig,
+    GraspLiftResult,
+    grasp_lift_trial,
+    run_grasp_lift,
+)
 from workbench.runs import Run
 
 NAME = "grip-state-networks"
@@ -156,20 +162,20 @@ def _loop_example(loop: pd.DataFrame, objects: list[int]) -> int:
     return objects[0]
 
 
-def _loop_figure(traces: dict, number: int) -> plt.Figure:
+def _loop_figure(traces: dict[tuple[int, str], GraspLiftResult], number: int) -> plt.Figure:
     fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for condition, _, feedback, _ in LOOP_CONDITIONS:
+    for condition, p_kpa, feedback, _ in LOOP_CONDITIONS:
         r = traces[(number, condition)]
         z = 1e3 * (r.object_position[:, 2] - r.object_position[0, 2])
         (line,) = axes[0].plot(r.time, z, label=condition)
         sp = r.supply_set_point
-        setpoint = np.full(r.time.size, r.chamber_pressure.max()) if sp is None else sp
+        setpoint = np.full(r.time.size, p_kpa * 1e3) if sp is None else sp
         axes[1].plot(r.time, setpoint / 1e3, color=line.get_color(), ls="--", lw=0.8)
         axes[1].plot(r.time, r.chamber_pressure.max(axis=1) / 1e3, color=line.get_color())
         if feedback:
             axes[2].step(r.time, r.grip_state, where="post", color=line.get_color())
-    cfg_lift = traces[(number, LOOP_CONDITIONS[0][0])]
-    lift_start = cfg_lift.time[np.argmax(cfg_lift.phase == 1)]
+    open_loop = traces[(number, LOOP_CONDITIONS[0][0])]
+    lift_start = open_loop.time[np.argmax(open_loop.phase == 1)]
     for ax in axes:
         ax.axvline(lift_start, color="k", ls=":", lw=0.8)
     axes[0].set_ylabel("object rise [mm]")
@@ -310,7 +316,10 @@ def run(run: Run) -> None:
         run.metric("train_wall_time_max_s", float(timing.train_wall_time_s.max()))
         run.note(
             f"Training: windows of 50 samples at stride {stride}, batch {BATCH_SIZE}, up to "
-            f"{epochs} epochs (early stopping on the protocol's validation trials), 1 thread; "
+            f"{epochs} epochs (early stopping on the protocol's validation trials), 1 thread, "
+            "inputs standardised per taxel with the training windows' mean and standard "
+            "deviation (a DECISION, workbench.learning.grip_networks: 000 does not say how the "
+            "voltages enter the network); "
             f"longest training {timing.train_wall_time_s.max():.1f} s "
             + (
                 "(the full run's stride 2 was chosen to keep each training under ~3 min)."
@@ -457,6 +466,7 @@ def run(run: Run) -> None:
                             -1 if r.grip_state is None else int(np.sum(r.grip_state == 2))
                         ),
                         "trial_end_s": float(r.time[-1]),
+                        "truncated": bool(r.truncated),
                     }
                 )
                 traces[(number, condition)] = r
@@ -467,8 +477,8 @@ def run(run: Run) -> None:
             "Closed loop: each object in four conditions (one trial each, same seed): lifted, "
             "lift [m], mean (over the recording) and final supply set point [kPa], time of the "
             "first step up [s] (NaN: none), number of samples the LSTM predicted slipping (-1: "
-            "no estimator), last recorded sample [s] (later than 3.09 s when the lift was set "
-            "down and lifted again).",
+            "no estimator), last recorded sample [s] (later than 3.09 s when the lift was "
+            "set down and lifted again), truncated (the set-downs hit the rig's time budget).",
         )
         summary = (
             loop.groupby("condition", sort=False)
@@ -517,8 +527,16 @@ def run(run: Run) -> None:
             "the supply set point and the chamber pressure, and the LSTM's predicted grip state "
             "(0 stable, 2 slipping), per condition; dotted: the lift's start.",
         )
-        fb = loop[loop.condition != "open loop 50 kPa"]
-        slips = int(fb[fb.slipping_predictions > 0].slipping_predictions.sum())
+        fb = loop[loop.slipping_predictions >= 0]
+        slips = int(fb.slipping_predictions.sum())
+        saved = {
+            c: sorted(
+                set(loop[(loop.condition == c) & loop.success].object)
+                - set(loop[(loop.condition == "open loop 50 kPa") & loop.success].object)
+            )
+            for c, _, feedback, _ in LOOP_CONDITIONS
+            if feedback
+        }
         run.note(
             f"Closed loop: the LSTM (seed {seeds[0]}) runs on the live taxel stream at 100 Hz "
             f"({1e3 * per_call:.2f} ms per window) -> GripStateEstimator -> "
@@ -526,12 +544,11 @@ def run(run: Run) -> None:
             "predictions, 0.2 s hold-off, armed from the lift's start: on the table the first "
             "windows hold the fingers' own inflation). Drops: "
             + ", ".join(f"{c} {int(v)}" for c, v in d.drops.items())
-            + f" (of {len(loop_objects)}). The network predicted slipping on {slips} samples "
-            "over the feedback trials. Why the arm matters: in this model a slip that has "
-            "started is not stopped by more pressure alone - the chambers need ~0.2 s per step "
-            "and the grip is lost within ~0.1-0.2 s of the slip's onset, so 'set down and lift "
-            "again' (the supervisor's hold_lift runs the lift back to the table while the "
-            "chambers fill, then lifts again) is the condition that can save an object."
+            + f" (of {len(loop_objects)} objects); the network predicted slipping on {slips} "
+            "samples over the feedback trials. Lifted with feedback but dropped at 50 kPa open "
+            "loop: "
+            + "; ".join(f"{c}: {v if v else 'none'}" for c, v in saved.items())
+            + f"; trials cut by the time budget: {int(loop.truncated.sum())}."
         )
     finally:
         torch.set_num_threads(threads)

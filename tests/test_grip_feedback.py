@@ -204,6 +204,25 @@ def test_closed_loop_rig_sets_the_object_down_and_lifts_again_on_a_scripted_slip
     assert r.task_time[after].min() == pytest.approx(cfg.lift_start, abs=1e-3)
     assert r.task_time[-1] == pytest.approx(cfg.duration, abs=0.011)  # same end in task time
     assert r.time[-1] > cfg.duration + 0.2  # the set-down took real time
-    lifted = r.phase == 2
-    assert np.all(r.task_time[lifted] >= cfg.lift_start + cfg.lift_time - 1e-9)
-    assert r.success
+    assert not r.truncated
+    rise = r.object_position[:, 2] - r.object_position[0, 2]
+    down = after & (r.task_time < cfg.lift_start + 1e-3)
+    assert rise[down].max() < 2e-3  # the can was back on the table (it had risen < 1 mm)
+    assert r.success and rise[r.phase == 2].min() > 0.04  # then lifted and held
+
+    # "pause": the clock stands still while the chambers fill, then the lift completes
+    clock["n"] = 0
+    p = run_grasp_lift(
+        cfg,
+        predictor=scripted,
+        supervisor={"levels": (50e3, 120e3), "confirm": 1, "arm_time": cfg.lift_start},
+        on_slip="pause",
+    )
+    assert p.task_time is not None and not p.truncated
+    held = (p.time > step + 0.12) & (p.time < step + 0.2)  # after the 0.1 s ramp, in the hold
+    assert np.ptp(p.task_time[held]) < 1e-9
+    assert np.all(np.diff(p.task_time) >= -1e-12)  # a pause never runs the clock back
+    # the clock lags by the hold: ramp down 0.05 s + stop 0.1 s + ramp up 0.05 s = 0.2 s, so the
+    # last sample (0.01 s before the end) comes 0.2 s later than without feedback
+    assert p.time[-1] == pytest.approx(cfg.duration - 0.01 + 0.2, abs=0.015)
+    assert p.success

@@ -329,6 +329,11 @@ def test_training_standardises_inputs_from_the_training_examples_only():
     np.testing.assert_allclose(
         gt.predict(r.model, (x, x)), gt.predict(plain, (z, z)), rtol=1e-5, atol=1e-6
     )
+    # continued training (reset=False) keeps the statistics its weights learnt with
+    before = enc.input_scale.clone()
+    r.model.train()
+    gt.train(r.model, (xv, xv), rng.integers(0, 2, 10), epochs=1, reset=False, val_fraction=0)
+    assert torch.equal(r.model.encoder.input_scale, before)
     # off: the buffers stay the identity
     off = gt.train(_net("lstm"), x, rng.integers(0, 3, 40), epochs=1, standardise=False)
     assert torch.equal(off.model.encoder.input_mean, torch.zeros(gn.N_TAXELS))

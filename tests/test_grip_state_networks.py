@@ -89,7 +89,7 @@ def test_quick_run_comparisons_weights_and_closed_loop(quick_run) -> None:
     assert (loop[loop.condition == "open loop 120 kPa"].mean_set_point_kpa == 120).all()
     fb = loop[loop.condition.str.startswith("feedback")]
     assert fb.mean_set_point_kpa.between(50, 120).all()
-    assert (loop[~loop.condition.str.startswith("feedback")].slipping_predictions == -1).all()
+    assert not loop.truncated.any()
     assert (run_dir / "accuracy_fig9.png").is_file()
     assert (run_dir / "closed_loop_traces.png").is_file()
 

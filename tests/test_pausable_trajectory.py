@@ -77,6 +77,16 @@ def test_a_rewind_runs_back_to_the_start_then_lifts_again():
     np.testing.assert_allclose(dq[5:-5], x[1, 5:-5], atol=V_TOL)
 
 
+def test_a_rewind_after_the_end_starts_down_at_once():
+    # the rise ends at 1.2 s; a hold at 1.6 s must start the descent within the ramp, not after
+    # running the clock back through the 0.4 s the reference already stood at the top
+    t, x, tau = _run([0.0, 1.6, 1.62, 5.0], [0.0, 1.0, 0.0, 0.0], 2.0, rewind=True)
+    at = np.flatnonzero(t >= 1.6)[0]
+    assert tau[at + 2] <= 1.2 + 1e-12  # set back to the end at once
+    moving = np.flatnonzero((t > 1.6) & (x[0] < 0.15 - 1e-6))
+    assert moving.size and t[moving[0]] < 1.6 + 0.1  # down within one ramp
+
+
 def test_bad_arguments():
     with pytest.raises(ValueError, match="ramp_time"):
         PausableTrajectory(RISE, ramp_time=0.0)

@@ -33,11 +33,12 @@ windows of one trial overlap in 49 of 50 samples. The weights of the epoch with 
 validation loss are kept (and early stopping after ``patience`` epochs without improvement);
 with no validation data the last epoch's weights are kept.
 
-Standardisation. With ``standardise=True`` (default) the encoder's per-taxel offset and scale
-(``grip_networks`` module docstring) are set before the first epoch from the training examples
-only (never the validation or test ones): the mean and standard deviation over every sample of
-every training window and branch, the scale floored at :data:`SCALE_FLOOR`, one step of the
-taxels' 10-bit ADC (``workbench.params.taxels``), so a taxel that never changes is not blown up.
+Standardisation. With ``standardise=True`` (the default when the weights are re-drawn) the
+encoder's per-taxel offset and scale (``grip_networks`` module docstring) are set before the
+first epoch from the training examples only (never the validation or test ones): the mean and
+standard deviation over every sample of every training window and branch, the scale floored at
+:data:`SCALE_FLOOR`, one step of the taxels' 10-bit ADC (``workbench.params.taxels``), so a
+taxel that never changes is not blown up.
 """
 
 from __future__ import annotations
@@ -132,7 +133,8 @@ class TrainResult:
         stopped_early: True when early stopping ended training before ``epochs``.
         n_train, n_val: examples used for training and validation.
         settings: the training settings (epochs, batch_size, lr, seed, val_fraction, patience,
-            threads, reset, optimiser), for provenance.
+            threads, reset, optimiser, standardise and, when standardised, input_mean_v and
+            input_scale_v [V] per taxel), for provenance.
         wall_time: [s] of the whole training.
     """
 
@@ -315,7 +317,7 @@ def train(
     validation: tuple[Any, Any] | None = None,
     threads: int | None = 1,
     reset: bool = True,
-    standardise: bool = True,
+    standardise: bool | None = None,
     progress: Callable[[EpochLog], None] | None = None,
 ) -> TrainResult:
     """Train ``model`` with Adam on windows, keeping the best-validation weights.
@@ -336,7 +338,9 @@ def train(
         threads: intra-op CPU threads during training (None: leave torch's setting).
         reset: re-draw the initial weights from ``seed`` (False: continue from the current ones).
         standardise: set the encoder's input standardisation from the training examples
-            (module docstring); False leaves it as it is.
+            (module docstring); False leaves it as it is; None (default): as ``reset`` (new
+            weights get new statistics, continued training keeps the ones its weights learnt
+            with).
         progress: called with each epoch's :class:`EpochLog`.
 
     Raises:
@@ -378,8 +382,10 @@ def train(
         "threads": threads,
         "reset": bool(reset),
         "optimiser": "Adam",
-        "standardise": bool(standardise),
     }
+    if standardise is None:
+        standardise = bool(reset)
+    settings["standardise"] = bool(standardise)
     if standardise:
         mean, scale = input_statistics(xs)
         model.encoder.set_standardisation(mean, scale)

@@ -129,6 +129,7 @@ from workbench.systems.object_imu import IMU_NOISE_STD, ObjectIMU
 from workbench.systems.pausable_trajectory import PausableTrajectory
 
 __all__ = [
+    "ON_SLIP",
     "POSES",
     "POSE_DIGITS",
     "GraspLiftConfig",
@@ -136,6 +137,7 @@ __all__ = [
     "GraspLiftResult",
     "build_grasp_lift_diagram",
     "grasp_lift_trial",
+    "pause_budget",
     "placement",
     "run_grasp_lift",
     "seat",
@@ -162,9 +164,6 @@ LIFT_KP, LIFT_KD = 1e5, 700.0
 LIFT_PAUSE_RAMP = 0.1
 #: What the arm does when the closed loop steps the pressure up (:func:`build_grasp_lift_diagram`)
 ON_SLIP = ("continue", "pause", "set_down")
-#: [s] longest a paused closed-loop trial runs past its nominal end (a lift that is still held
-#: then ends there)
-LIFT_PAUSE_BUDGET = 2.0
 #: The label rule's settings (:func:`workbench.rigs.grip_labels.label_grip_states`): 000's 5 %
 #: threshold; the 1 g floor of its denominator (module docstring, "Outcome"); the fluctuation
 #: window [s] and count of its defaults.
@@ -614,7 +613,8 @@ class GraspLiftResult:
         grip_state, supply_set_point: (T) the estimator's state (-1 while its window fills)
             and the supervisor's set point [Pa], in the closed loop; else None.
         task_time: (T) [s] the lift's task clock when the closed loop could pause or set down
-            the lift (``on_slip``); else None (it equals ``time``).
+            the lift (``on_slip``); else None (it equals ``time``). truncated: the trial hit
+            :func:`pause_budget` before its task clock reached the nominal end.
     """
 
     time: np.ndarray
@@ -634,6 +634,7 @@ class GraspLiftResult:
     grip_state: np.ndarray | None = None
     supply_set_point: np.ndarray | None = None
     task_time: np.ndarray | None = None
+    truncated: bool = False
 
 
 def _tilt(quaternions: np.ndarray) -> np.ndarray:
@@ -658,8 +659,10 @@ def run_grasp_lift(
     ``predictor``, in the closed loop of :func:`build_grasp_lift_diagram` (``supervisor``:
     the SlipPressureSupervisor's keyword arguments; ``on_slip``: what the arm does on a step).
     A trial whose lift was paused or set down runs until its task clock reaches the nominal end
-    (the same hold lifted after a lift that took longer), at most :data:`LIFT_PAUSE_BUDGET`
-    past it; its phases follow the task clock."""
+    (the same hold lifted after a lift that took longer); its samples are those whose task time
+    lies in [settle_time, duration), and its phases follow the task clock (during a set-down they
+    run back, 2 -> 1, and the wait at the lift's start counts as phase 1). It runs at most
+    :func:`pause_budget` past the nominal end (then ``truncated`` is True)."""
     start = _time.perf_counter()
     built = build_grasp_lift_diagram(config, meshcat, predictor, supervisor, on_slip)
     clocked = on_slip != "continue"
@@ -668,17 +671,21 @@ def run_grasp_lift(
     seats, shift = seat(built, context)
     simulator.Initialize()
     simulator.AdvanceTo(config.duration)
-    end = config.duration
+    truncated = False
+    t_all = built.loggers["imu"].FindLog(context).sample_times()
+    keep = (t_all >= config.settle_time - 1e-9) & (t_all < config.duration - 1e-9)
     if clocked:
         clock = built.loggers["task_time"]
+        end, budget = config.duration, pause_budget(config, supervisor)
         while clock.FindLog(context).data()[0, -1] < config.duration - 1e-9:
-            if end >= config.duration + LIFT_PAUSE_BUDGET - 1e-9:
+            if end >= config.duration + budget - 1e-9:
+                truncated = True
                 break
             end = round(end + 0.01, 9)
             simulator.AdvanceTo(end)
-        end = float(clock.FindLog(context).sample_times()[-1]) + 1e-3
-    t_all = built.loggers["imu"].FindLog(context).sample_times()
-    keep = (t_all >= config.settle_time - 1e-9) & (t_all < end - 1e-9)
+        t_all = built.loggers["imu"].FindLog(context).sample_times()
+        tau_all = clock.FindLog(context).data()[0]
+        keep = (t_all >= config.settle_time - 1e-9) & (tau_all < config.duration - 1e-9)
 
     def log(name: str) -> np.ndarray:
         return built.loggers[name].FindLog(context).data().T[keep]
@@ -720,8 +727,19 @@ def run_grasp_lift(
             log("supply_set_point")[:, 0] if "supply_set_point" in built.loggers else None
         ),
         task_time=task_time if clocked else None,
+        truncated=truncated,
         wall_time=time_elapsed(start),
     )
+
+
+def pause_budget(config: GraspLiftConfig, supervisor: Mapping[str, Any] | None = None) -> float:
+    """[s] the longest a closed-loop trial may run past its nominal end: every step up of the
+    supervisor (``len(levels) - 1`` at most) may set the object down from the end of the hold
+    lifted, which costs at most the run back and the lift again, 2 (duration - lift_start), the
+    clock's four ramps (two for each change of direction) and the hold-off spent waiting."""
+    probe = SlipPressureSupervisor(**dict(supervisor or {}))
+    per_step = 2 * (config.duration - config.lift_start) + 4 * LIFT_PAUSE_RAMP + probe.hold_off
+    return (probe.levels.size - 1) * per_step + 0.1
 
 
 def time_elapsed(start: float) -> float:

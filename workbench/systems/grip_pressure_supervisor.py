@@ -91,14 +91,25 @@ class SlipPressureSupervisor(LeafSystem):
             "hold_lift",
             1,
             lambda c, o: o.SetFromVector(
-                [1.0 if c.get_discrete_state(self._state).value()[2] < self._hold - 1e-12 else 0.0]
+                [0.0 if self._settled(c.get_discrete_state(self._state).value()[2]) else 1.0]
             ),
             prerequisites_of_calc={self.xd_ticket()},
         )
 
     @property
     def levels(self) -> np.ndarray:
+        """[Pa gauge] the set points."""
         return self._levels.copy()
+
+    @property
+    def hold_off(self) -> float:
+        """[s] the wait after a step (``hold_lift`` is 1 during it)."""
+        return self._hold
+
+    def _settled(self, since: float) -> bool:
+        """The hold-off since the last step is over (one test for hold_lift and the next
+        step; the tolerance absorbs the sum of sample periods)."""
+        return since >= self._hold - 1e-9
 
     def get_grip_state_input_port(self) -> InputPort:
         return self._grip
@@ -116,7 +127,7 @@ class SlipPressureSupervisor(LeafSystem):
         since += self._h
         slipping = round(grip_state) == SLIPPING and time >= self._arm - 1e-12
         count = count + 1.0 if slipping else 0.0
-        if count >= self._confirm and since >= self._hold and level < self._levels.size - 1:
+        if count >= self._confirm and self._settled(since) and level < self._levels.size - 1:
             level, count, since = level + 1.0, 0.0, 0.0
         return np.array([level, count, since])
 

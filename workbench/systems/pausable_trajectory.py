@@ -8,14 +8,18 @@ stiff lift servo would jolt the object). The output is the desired state of the 
 
     [q(tau), r dq/dtau(tau)]   (d/dt q(tau(t)) = dq/dtau * r),
 
-consistent with the position at every rate. Outside the trajectory's time span tau is clamped
-to it and the velocity is 0 (the rise is rest to rest). Without a hold, r = 1 and tau = t: the
+consistent with the position at every rate. The clock is discrete: tau advances by r ``period``
+at each update, and between updates t - lag runs at rate 1, so a consumer should sample it at
+the updates (the rig's plant steps at the same period). Outside the trajectory's time span the
+reference is evaluated at the nearest end (tau itself is not clamped) with velocity 0 (the rise
+is rest to rest). Without a hold, r = 1 and tau = t: the
 output equals the trajectory's own. With ``rewind``, a hold instead runs the clock back (r ->
 -1) to the trajectory's start, where it stops (the reference is at rest there) until the hold
-has cleared; a rewind, once started, completes. State (discrete, ``period``): the lag t - tau
-[s], r and the rewinding flag; output ``task_time`` is tau [s]. The grasp-and-lift rig uses it so
-that the supervisor which raises the hand's pressure on a predicted slip can also pause the
-lift, or set the object down and lift again, while the chambers fill
+has cleared; a rewind, once started, completes; one that starts past the end starts from the
+end (tau is set back to it: the reference stands there). State (discrete, ``period``): the lag
+t - tau [s], r and the rewinding flag; output ``task_time`` is tau [s]. The grasp-and-lift rig
+uses it so that the supervisor which raises the hand's pressure on a predicted slip can also
+pause the lift, or set the object down and lift again, while the chambers fill
 (:class:`~workbench.systems.grip_pressure_supervisor.SlipPressureSupervisor`, output
 ``hold_lift``).
 """
@@ -105,8 +109,12 @@ class PausableTrajectory(LeafSystem):
         t = context.get_time()
         tau = t - lag
         held = hold > 0.5
-        if self._rewind and held and tau > self._t0:
+        if self._rewind and held and tau > self._t0 and not rewinding:
             rewinding = 1.0
+            if tau > self._t1:
+                # past the end the reference stands at q(t1) at rest: rewind from there, and
+                # the rate may restart from 0 (no velocity step: dq/dtau(t1) = 0)
+                lag, rate = t - self._t1, 0.0
         target = -1.0 if rewinding else (0.0 if held else 1.0)
         rate = min(rate + self._step, target) if rate < target else max(rate - self._step, target)
         # lag grows by (1 - r) h: tau advances by r h over the period that starts now
