@@ -5,9 +5,14 @@ query, plus the reference windows for siamese/triplet) through the network, batc
 gradients, one CPU thread, as the closed-loop estimator at 100 Hz would run it; reported per
 window (200 calls per repeat). Target 1 ms (issue 9).
 
+"grip-<kind>-inference-1-window-cached-references" (siamese, triplet): the same with the
+reference windows encoded once (``from_encodings``), as a live stream against a known reference
+trial can run it: one encoder pass per query window.
+
 "grip-<kind>-train-full-protocol" : training on a synthetic set of the full protocol's size
-(000 §"Development of Grip State Estimation Networks"; windows of 50 samples at stride 1, ~250
-windows per trial of ~3 s at 100 Hz):
+as ``workbench run grip-state-networks`` trains it (000 §"Development of Grip State Estimation
+Networks"; windows of 50 samples at the analysis's stride :data:`TRAIN_STRIDE` = 2, ~125
+windows per trial of ~3 s at 100 Hz; the counts below are at stride 1, halved at stride 2):
 
 - lstm: first set 10 objects x 3 pressures x 4 trials + second set 10 x 3 x 1 = 150 trials,
   37,500 windows;
@@ -38,9 +43,13 @@ from workbench.bench import Case
 WINDOW = 50  # [samples] 000
 TAXELS = 20
 WINDOWS_PER_TRIAL = 250  # ~3 s trial at 100 Hz minus the window, stride 1
+#: [samples] window stride of the full run (analyses/grip_state_networks.py FULL_STRIDE): stride
+#: 1 (every start) took 93 / 296 / 202 s for lstm / siamese / triplet on 2026-12-18, so the
+#: analysis trains at stride 2 (windows still overlap in 48 of 50 samples)
+TRAIN_STRIDE = 2
 LSTM_TRIALS = 10 * 3 * 4 + 10 * 3 * 1  # 150
 QUERY_TRIALS = 8 * 3 * 4 + 10 * 3 * 1  # 126 (objects 19, 20 are the references)
-EXAMPLES = {
+EXAMPLES = {  # at stride 1; the training cases use 1 / TRAIN_STRIDE of them
     "lstm": LSTM_TRIALS * WINDOWS_PER_TRIAL,  # 37,500 windows
     "siamese": 2 * QUERY_TRIALS * WINDOWS_PER_TRIAL,  # 63,000 pairs
     "triplet": QUERY_TRIALS * WINDOWS_PER_TRIAL,  # 31,500 triplets
@@ -103,12 +112,24 @@ def _infer(state: Any) -> None:
             model.probabilities(model(*windows))
 
 
+def _infer_cached(state: Any) -> None:
+    """One encoder pass per query window; the references' encodings computed once (a live
+    stream's reference trial is known in advance)."""
+    import torch
+
+    model, windows = state
+    with _one_thread(), torch.no_grad():
+        refs = [model.encoder(w) for w in windows[1:]]
+        for _ in range(INFERENCE_CALLS):
+            model.probabilities(model.from_encodings(model.encoder(windows[0]), *refs))
+
+
 def _train_setup(kind: str, fraction: float):
     def setup() -> Any:
         from workbench.learning.grip_networks import build_network
         from workbench.learning.grip_training import train
 
-        m = max(1, round(EXAMPLES[kind] * fraction))
+        m = max(1, round(EXAMPLES[kind] / TRAIN_STRIDE * fraction))
         xs = [_synthetic_windows(m, seed=10 * i + 1) for i in range(BRANCHES[kind])]
         rng = np.random.default_rng(3)
         if kind == "lstm":
@@ -156,12 +177,26 @@ def cases(quick: bool) -> list[Case]:
                 setup=_inference_setup(kind),
             )
         )
+        if kind != "lstm":
+            out.append(
+                Case(
+                    f"grip-{kind}-inference-1-window-cached-references",
+                    f"{kind}: one query window's encoder pass + head, reference encodings "
+                    "computed once (batch 1, 1 thread), per window",
+                    _infer_cached,
+                    repeats=3 if quick else 10,
+                    target=INFERENCE_TARGET,
+                    scale=1.0 / INFERENCE_CALLS,
+                    setup=_inference_setup(kind),
+                )
+            )
     fraction = 0.05 if quick else 1.0
     for kind in ("lstm", "siamese", "triplet"):
         out.append(
             Case(
                 f"grip-{kind}-train-full-protocol",
-                f"train {kind}: {DEFAULT_EPOCHS} epochs on {EXAMPLES[kind]} examples "
+                f"train {kind}: {DEFAULT_EPOCHS} epochs on {EXAMPLES[kind] // TRAIN_STRIDE} "
+                f"examples (stride {TRAIN_STRIDE}) "
                 f"(timed: {TIMED_EPOCHS} epoch on {fraction:.0%} of them, scaled)",
                 _train,
                 repeats=1,

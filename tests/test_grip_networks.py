@@ -124,6 +124,17 @@ def test_branches_share_one_encoder(kind, branches):
         assert seen is x
 
 
+@pytest.mark.parametrize("kind", ["siamese", "triplet"])
+def test_from_encodings_equals_forward(kind):
+    rng = np.random.default_rng(14)
+    net = _net(kind)
+    xs = _as_tensors(_inputs(kind, rng, 5))
+    with torch.no_grad():
+        direct = net(*xs)
+        cached = net.from_encodings(*[net.encoder(x) for x in xs])
+    torch.testing.assert_close(cached, direct, rtol=0, atol=0)
+
+
 def test_siamese_swapping_query_and_reference_negates_the_difference():
     model = _net("siamese").eval()
     rng = np.random.default_rng(4)

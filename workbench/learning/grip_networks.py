@@ -269,6 +269,11 @@ class SiameseLSTM(GripNetwork):
         """D_S (B, hidden), the input of the head."""
         return lambda_siamese(self.encoder(x_q), self.encoder(x_ref))
 
+    def from_encodings(self, f_q: torch.Tensor, f_ref: torch.Tensor) -> torch.Tensor:
+        """Logits from encoded windows (B, hidden): on a live stream the reference trial's
+        encodings can be computed once, so a query window costs one encoder pass."""
+        return self.head(lambda_siamese(f_q, f_ref))
+
     def forward(self, x_q: torch.Tensor, x_ref: torch.Tensor) -> torch.Tensor:
         return self.head(self.features(x_q, x_ref))
 
@@ -291,6 +296,12 @@ class TripletLSTM(GripNetwork):
     ) -> torch.Tensor:
         """D_T (B, hidden), the input of the head."""
         return lambda_triplet(self.encoder(x_q), self.encoder(x_ref1), self.encoder(x_ref2))
+
+    def from_encodings(
+        self, f_q: torch.Tensor, f_ref1: torch.Tensor, f_ref2: torch.Tensor
+    ) -> torch.Tensor:
+        """Logits from encoded windows (B, hidden); see :meth:`SiameseLSTM.from_encodings`."""
+        return self.head(lambda_triplet(f_q, f_ref1, f_ref2))
 
     def forward(
         self, x_q: torch.Tensor, x_ref1: torch.Tensor, x_ref2: torch.Tensor

@@ -90,13 +90,13 @@ __all__ = [
 ]
 
 #: Default epochs: set by the issue's budget (full-protocol training under 3 min per network on
-#: 2 cores), not by 000, which does not state its epochs. The cost is ~150 us per window and
-#: encoder pass (forward + backward, 1 thread), so one epoch of the most expensive network, the
-#: Siamese one (63,000 pairs of stride-1 windows, 2 passes each), takes ~20 s and 8 epochs fit
-#: the budget (``benchmarks/bench_grip_networks.py``). 8 epochs are still ~1,000-1,600 Adam steps
-#: of batch 256 and, as stride-1 windows overlap in 49 of 50 samples, every sample is seen in
-#: ~400 windows; early stopping on the validation loss usually ends sooner. Pass ``epochs`` (or
-#: windows at a larger stride) to trade time for fit.
+#: 2 cores), not by 000, which does not state its epochs. Measured 2026-12-18 (1 thread,
+#: ``benchmarks/bench_grip_networks.py``): 8 epochs of the most expensive network, the Siamese one
+#: (31,500 pairs of windows at the full run's stride 2, 2 encoder passes each), take 132 s (296 s
+#: at stride 1); the LSTM 40 s, the triplet 111 s. 8 epochs are still ~1,000 Adam steps of batch
+#: 256 and, as the windows overlap in 48 of 50 samples, every sample is seen in ~200 windows;
+#: early stopping on the validation loss may end sooner. Pass ``epochs`` (or windows at a larger
+#: stride) to trade time for fit.
 DEFAULT_EPOCHS = 8
 DEFAULT_BATCH_SIZE = 256  # windows per batch (larger batches amortise the per-step LSTM cost)
 DEFAULT_LR = 3e-3  # Adam learning rate
