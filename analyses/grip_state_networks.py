@@ -172,8 +172,16 @@ def _loop_figure(traces: dict[tuple[int, str], GraspLiftResult], number: int) ->
         setpoint = np.full(r.time.size, p_kpa * 1e3) if sp is None else sp
         axes[1].plot(r.time, setpoint / 1e3, color=line.get_color(), ls="--", lw=0.8)
         axes[1].plot(r.time, r.chamber_pressure.max(axis=1) / 1e3, color=line.get_color())
-        if feedback:
-            axes[2].step(r.time, r.grip_state, where="post", color=line.get_color())
+        if feedback:  # the first feedback trace wide and pale, so one on top leaves it seen
+            first = condition == LOOP_CONDITIONS[1][0]
+            axes[2].step(
+                r.time,
+                r.grip_state,
+                where="post",
+                color=line.get_color(),
+                lw=4 if first else 1.5,
+                alpha=0.45 if first else 1.0,
+            )
     open_loop = traces[(number, LOOP_CONDITIONS[0][0])]
     lift_start = open_loop.time[np.argmax(open_loop.phase == 1)]
     for ax in axes:

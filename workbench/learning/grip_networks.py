@@ -52,9 +52,10 @@ Every encoder first maps each taxel's voltage to (v - mean_k) / scale_k with per
 deviation over all their samples, the scale floored at one ADC step). Why: the unloaded taxels
 read ~2.5 V and a slip changes a loaded taxel by tens of millivolts, a 1 % change of the raw
 input; measured on the 300-trial dataset, one LSTM (seed 0, 8 epochs) scored 84.7 % on raw volts
-and 89.0 % standardised, and standardised it flags a slip 0.05-0.1 s after its label starts
-instead of only once the object falls. The buffers are part of the state dict, so a saved
-network carries its own statistics. All branches share the encoder and hence its statistics.
+and 89.0 % standardised; standardised, it flagged the slips of four objects lost at 50 kPa
+0.02-0.23 s after their labels started, where on raw volts it flagged them only once the
+object fell. The buffers are part of the state dict, so a saved network carries its own
+statistics. All branches share the encoder and hence its statistics.
 
 Importing this module needs torch (the ``learning`` extra); without it the import raises an
 ImportError naming the extra (:data:`TORCH_MISSING_MESSAGE`, :func:`require_torch`).

@@ -8,12 +8,12 @@ samples, 30 ms, against a one-sample misprediction); after a step it waits ``hol
 ASSUMPTION: the chambers fill in ~0.2 s) before it can step again. Predictions before
 ``arm_time`` are ignored (default 0: always armed; the grasp-and-lift analysis arms it at the
 lift's start, when the grip first carries the object: on the table the fingers' own inflation
-moves the taxels and the first windows, which hold the inflation, are the least reliable).
-It never lowers the pressure
-within a grasp (a release is the operator's decision). Outputs: ``supply_pressure`` (1) [Pa
-gauge], the regulator set point of :class:`~workbench.systems.pneumatic_chamber.PneumaticChambers`
-(``supply_pressure_input=True``); ``hold_lift`` (1), 1 during the ``hold_off`` after a step and 0
-otherwise, for a rig that pauses the arm while the chambers fill
+moves the taxels and the first windows, which hold the inflation, are the least reliable). It
+never lowers the pressure within a grasp (a release is the operator's decision). Outputs:
+``supply_pressure`` (1) [Pa gauge], the regulator set point of
+:class:`~workbench.systems.pneumatic_chamber.PneumaticChambers` (``supply_pressure_input=True``);
+``hold_lift`` (1), 1 during the ``hold_off`` after a step and 0 otherwise, for a rig that pauses
+the arm while the chambers fill
 (:class:`~workbench.systems.pausable_trajectory.PausableTrajectory`).
 """
 
