@@ -53,9 +53,10 @@ deviation over all their samples, the scale floored at one ADC step). Why: the u
 read ~2.5 V and a slip changes a loaded taxel by tens of millivolts, a 1 % change of the raw
 input; measured on the 300-trial dataset, one LSTM (seed 0, 8 epochs) scored 84.7 % on raw volts
 and 89.0 % standardised; standardised, it flagged the slips of four objects lost at 50 kPa
-0.02-0.23 s after their labels started, where on raw volts it flagged them only once the
-object fell. The buffers are part of the state dict, so a saved network carries its own
-statistics. All branches share the encoder and hence its statistics.
+0.02-0.23 s after their labels started, where on raw volts it missed the glass bottle's and
+flagged the lemon's only as it fell, 0.8 s after its label. The buffers are part of the state
+dict, so a saved network carries its own statistics. All branches share the encoder and hence
+its statistics.
 
 Importing this module needs torch (the ``learning`` extra); without it the import raises an
 ImportError naming the extra (:data:`TORCH_MISSING_MESSAGE`, :func:`require_torch`).
