@@ -15,7 +15,6 @@ from workbench.learning.grip_dataset import GripDataset, load_dataset, write_dat
 
 PRESSURES = (50, 80, 120)
 T = 60  # samples per trial (tiny)
-QUICK = Path("/tmp/wbruns/ffa-dataset/20261215T141449Z/ffa_dataset")
 
 
 def label_of(obj: int, kpa: int, trial: int, n: int = T) -> np.ndarray:
@@ -142,9 +141,8 @@ def test_missing_trials_raise_clear_error(full: GripDataset) -> None:
         gp.split_trials(no_obj, 0)
 
 
-@pytest.mark.skipif(not QUICK.is_dir(), reason="example quick dataset not present")
-def test_quick_dataset_is_refused() -> None:
-    ds = load_dataset(QUICK)
+def test_quick_dataset_is_refused(full: GripDataset) -> None:
+    ds = full.select(objects=[5, 6, 19, 20], trials=[0])  # the --quick dataset's shape
     with pytest.raises(ValueError, match="missing entirely") as err:
         gp.split_trials(ds, 0)
     assert "(object 5, 50 kPa) has 1 of >= 5" in str(err.value)
