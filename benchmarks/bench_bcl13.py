@@ -1,7 +1,8 @@
 """BCL-13 (002 Fig. 5): the whole intuitive-control pipeline at 50 Hz input.
 
 "bcl13-pipeline-20s": a 20 s synthetic recording (thumbs-up start, open/close, index-middle,
-mango wrap, fist, open, second hand; :mod:`workbench.rigs.leap_synthetic`, seed 0) through
+mango wrap, fist, open, second hand; :mod:`workbench.devices.bcl13.rigs.leap_synthetic`, seed 0)
+through
 supervisor, Table I mapping, Kalman filter, 13 pressure loops (chambers at 1 kHz) and the SAP
 plant at 1 ms, logging included; the recording is made in the untimed setup. Target 20 s wall
 (real-time factor >= 1).
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 SCRIPT = (
     ("open", 0.5),
@@ -28,13 +29,13 @@ TARGET = 20.0  # [s] wall for 20 s simulated
 
 
 def _recording() -> Any:
-    from workbench.rigs.leap_synthetic import synthesize
+    from workbench.devices.bcl13.rigs.leap_synthetic import synthesize
 
     return synthesize(SCRIPT, seed=0).recording
 
 
 def _pipeline(recording: Any) -> None:
-    from workbench.rigs.bcl13_teleop import run_teleoperation
+    from workbench.devices.bcl13.rigs.teleop import run_teleoperation
 
     run_teleoperation(recording, duration=20.0)
 

@@ -1,6 +1,7 @@
 """Fabric hand grasp-and-lift (000 §Data Collection): one trial and the quick dataset sweep.
 
-"ffa-grasp-lift-trial": one trial of :mod:`workbench.rigs.ffa_grasp_lift` (object 6, the can,
+"ffa-grasp-lift-trial": one trial of :mod:`workbench.devices.ffa_hand.rigs.grasp_lift` (object 6,
+the can,
 120 kPa: 0.3 s seat + 1.5 s hold + 1 s lift + 0.3 s hold, SAP at 1 ms, chambers at 1 kHz,
 taxels and IMU at 100 Hz), target 5 s wall. "ffa-dataset-quick": the ``--quick`` dataset sweep
 (objects 5, 6, 19, 20 x 50/80/120 kPa x 1 trial = 12 trials on the local pool, fresh store,
@@ -19,7 +20,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 TRIAL_TARGET = 5.0  # [s] one trial (issue 8)
 LOOP_TARGET = 6.0  # [s] one closed-loop trial (issue 9; module docstring)
@@ -27,7 +28,7 @@ QUICK_TARGET = 120.0  # [s] the --quick sweep (issue 8)
 
 
 def _trial(_: Any) -> None:
-    from workbench.rigs.ffa_grasp_lift import grasp_lift_trial
+    from workbench.devices.ffa_hand.rigs.grasp_lift import grasp_lift_trial
 
     grasp_lift_trial({"object": 6, "pressure_kpa": 120, "trial": 0}, seed=0)
 
@@ -35,10 +36,10 @@ def _trial(_: Any) -> None:
 def _closed_loop_trial(_: Any) -> None:
     import torch
 
-    from workbench.learning.grip_networks import build_network
-    from workbench.learning.grip_predictor import LSTMPredictor
-    from workbench.params.ffa_objects import ffa_object
-    from workbench.rigs.ffa_grasp_lift import GraspLiftConfig, run_grasp_lift
+    from workbench.devices.ffa_hand.grip_networks import build_network
+    from workbench.devices.ffa_hand.grip_predictor import LSTMPredictor
+    from workbench.devices.ffa_hand.params.objects import ffa_object
+    from workbench.devices.ffa_hand.rigs.grasp_lift import GraspLiftConfig, run_grasp_lift
 
     torch.manual_seed(0)
     predictor = LSTMPredictor(build_network("lstm"))
@@ -55,10 +56,14 @@ def _closed_loop_trial(_: Any) -> None:
 
 
 def _quick_dataset(_: Any) -> None:
-    from workbench.rigs.ffa_dataset import QUICK_OBJECTS, dataset_specs, write_grip_dataset
-    from workbench.rigs.ffa_grasp_lift import grasp_lift_trial
-    from workbench.store import TrialStore
-    from workbench.sweep import run_sweep
+    from workbench.core.store import TrialStore
+    from workbench.core.sweep import run_sweep
+    from workbench.devices.ffa_hand.rigs.dataset import (
+        QUICK_OBJECTS,
+        dataset_specs,
+        write_grip_dataset,
+    )
+    from workbench.devices.ffa_hand.rigs.grasp_lift import grasp_lift_trial
 
     with tempfile.TemporaryDirectory() as tmp:
         with TrialStore(Path(tmp) / "store.sqlite") as store:

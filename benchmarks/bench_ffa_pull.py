@@ -1,6 +1,7 @@
 """Single-FFA pull test (000 §Characterization, Fig. 8B): one pull at the 120 kPa reference.
 
-"ffa-pull-120kpa": the default rig of :mod:`workbench.rigs.ffa_pull` (SAP plant at 0.5 ms,
+"ffa-pull-120kpa": the default rig of :mod:`workbench.devices.ffa_hand.rigs.finger_pull` (SAP plant
+at 0.5 ms,
 chamber at 1 kHz, pressure loop, logging): 1 s inflation, then the 50 mm cylinder pulled at
 8 mm/s until it is free of the finger, ~15 s simulated. Target 10 s wall (real-time factor
 >= 1.5).
@@ -10,14 +11,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 PRESSURE = 120e3  # [Pa] the paper's maximum (saturated to ~113.6 kPa by the controller)
 TARGET = 10.0  # [s] wall for one pull test
 
 
 def _pull(_: Any) -> None:
-    from workbench.rigs.ffa_pull import pull_test
+    from workbench.devices.ffa_hand.rigs.finger_pull import pull_test
 
     pull_test(PRESSURE)
 

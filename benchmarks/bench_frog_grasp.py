@@ -7,14 +7,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 DURATION = 5.0  # [s] simulated: one 5 s closing at 2 pi rad/s (004 §II-B)
 
 
 def _setup(with_object: bool) -> Any:
-    from workbench.grippers.frog import FrogConfig, build_frog_diagram
-    from workbench.rigs.frog_closing import DEFAULT_OBJECT
+    from workbench.devices.frog.diagram import FrogConfig, build_frog_diagram
+    from workbench.devices.frog.rigs.closing import DEFAULT_OBJECT
 
     config = FrogConfig(grasp_object=DEFAULT_OBJECT if with_object else None)
     return build_frog_diagram(config)

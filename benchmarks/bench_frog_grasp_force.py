@@ -10,15 +10,15 @@ from typing import Any
 
 import numpy as np
 
-from workbench.bench import Case
-from workbench.optimization.grasp_force import (
+from workbench.core.bench import Case
+from workbench.devices.frog.grasp_force import (
     contact_distances,
     frog_grasp_force_bounds,
     half_angle_sum,
     initial_guesses,
     theta_bounds,
 )
-from workbench.params.frog import FrogParams
+from workbench.devices.frog.params.gripper import FrogParams
 
 SEEDS = 10_000
 BASELINE = "frog-multistart-python-callbacks"

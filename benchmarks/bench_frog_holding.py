@@ -8,25 +8,25 @@ from __future__ import annotations
 
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 SPEED = 10e-3  # [m/s] the analysis' pull speed (quasi-static, see frog-holding-force)
 
 
 def _pull(_: Any) -> None:
-    from workbench.rigs.frog_pull_tester import object_by_name, pull_test
+    from workbench.devices.frog.rigs.pull_tester import object_by_name, pull_test
 
     pull_test(object_by_name("cylinder_70mm"), "hard", speed=SPEED, seed=0)
 
 
 def _pull_slow(_: Any) -> None:
-    from workbench.rigs.frog_pull_tester import object_by_name, pull_test
+    from workbench.devices.frog.rigs.pull_tester import object_by_name, pull_test
 
     pull_test(object_by_name("cylinder_70mm"), "hard", speed=1e-3, seed=0)
 
 
 def _lift(_: Any) -> None:
-    from workbench.rigs.frog_pull_tester import lift_test, object_by_name
+    from workbench.devices.frog.rigs.pull_tester import lift_test, object_by_name
 
     lift_test(object_by_name("paper_flower"), "hard", seed=0)
 

@@ -11,22 +11,22 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 TRIAL = {"set": "test", "object": "plastic_apple", "intended": "distal", "trial": 0}
 DATASET_TARGET = 600.0  # [s] on 2 workers
 
 
 def _one_trial(_: None) -> None:
-    from workbench.rigs.frog_proprioception import grasp_type_trial
+    from workbench.devices.frog.rigs.proprioception import grasp_type_trial
 
     grasp_type_trial(dict(TRIAL), seed=0)
 
 
 def _dataset(_: None) -> None:
-    from workbench.rigs.frog_proprioception import classifier_specs, grasp_type_trial
-    from workbench.store import TrialStore
-    from workbench.sweep import run_sweep
+    from workbench.core.store import TrialStore
+    from workbench.core.sweep import run_sweep
+    from workbench.devices.frog.rigs.proprioception import classifier_specs, grasp_type_trial
 
     specs = classifier_specs("train") + classifier_specs("test")
     with tempfile.TemporaryDirectory() as tmp, TrialStore(Path(tmp) / "grasps.sqlite") as store:

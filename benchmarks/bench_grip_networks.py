@@ -1,4 +1,4 @@
-"""Grip-state networks of 000 (:mod:`workbench.learning.grip_networks`): inference and training.
+"""Grip-state networks of 000 (``ffa_hand.grip_networks``): inference and training.
 
 "grip-<kind>-inference-1-window" (kind lstm, siamese, triplet): one 50 x 20 taxel window (one
 query, plus the reference windows for siamese/triplet) through the network, batch 1, no
@@ -20,7 +20,7 @@ windows per trial of ~3 s at 100 Hz; the counts below are at stride 1, halved at
   each paired with reference 19 and with reference 20: 63,000 pairs (2 encoder passes each);
 - triplet: the 31,500 query windows, each with one window of each reference (3 passes each).
 
-The timed run is ``TIMED_EPOCHS`` epochs of :func:`~workbench.learning.grip_training.train`
+The timed run is ``TIMED_EPOCHS`` epochs of :func:`~workbench.devices.ffa_hand.grip_training.train`
 (Adam, batch 256, 20% tail validation evaluated every epoch, early stopping off) on a fraction
 of the set (all of it unless ``--quick``), and the reported time is scaled to the whole set and
 to ``DEFAULT_EPOCHS`` epochs, the default training (early stopping usually ends sooner). The
@@ -38,12 +38,13 @@ from typing import Any
 
 import numpy as np
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 WINDOW = 50  # [samples] 000
 TAXELS = 20
 WINDOWS_PER_TRIAL = 250  # ~3 s trial at 100 Hz minus the window, stride 1
-#: [samples] window stride of the full run (analyses/grip_state_networks.py FULL_STRIDE): stride
+#: [samples] window stride of the full run (analyses/ffa_hand/grip_state_networks.py FULL_STRIDE):
+#: stride
 #: 1 (every start) took 93 / 296 / 202 s for lstm / siamese / triplet on 2026-12-18, so the
 #: analysis trains at stride 2 (windows still overlap in 48 of 50 samples)
 TRAIN_STRIDE = 2
@@ -93,7 +94,7 @@ def _inference_setup(kind: str):
     def setup() -> Any:
         import torch
 
-        from workbench.learning.grip_networks import build_network
+        from workbench.devices.ffa_hand.grip_networks import build_network
 
         torch.manual_seed(0)
         model = build_network(kind).eval()
@@ -126,8 +127,8 @@ def _infer_cached(state: Any) -> None:
 
 def _train_setup(kind: str, fraction: float):
     def setup() -> Any:
-        from workbench.learning.grip_networks import build_network
-        from workbench.learning.grip_training import train
+        from workbench.devices.ffa_hand.grip_networks import build_network
+        from workbench.devices.ffa_hand.grip_training import train
 
         m = max(1, round(EXAMPLES[kind] / TRAIN_STRIDE * fraction))
         xs = [_synthetic_windows(m, seed=10 * i + 1) for i in range(BRANCHES[kind])]
@@ -149,7 +150,7 @@ def _train_setup(kind: str, fraction: float):
 
 
 def _train(state: Any) -> None:
-    from workbench.learning.grip_training import train
+    from workbench.devices.ffa_hand.grip_training import train
 
     model, inputs, y = state
     train(model, inputs, y, epochs=TIMED_EPOCHS, seed=0, val_fraction=0.2, patience=None)
@@ -162,7 +163,7 @@ def cases(quick: bool) -> list[Case]:
     """
     if importlib.util.find_spec("torch") is None:
         return []
-    from workbench.learning.grip_training import DEFAULT_EPOCHS
+    from workbench.devices.ffa_hand.grip_training import DEFAULT_EPOCHS
 
     out = []
     for kind in ("lstm", "siamese", "triplet"):

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 SIM_TIME = 5.0  # [s] simulated
 TRACKING_TARGET = 5.0  # [s] wall: real-time factor >= 1
@@ -20,13 +20,13 @@ REFERENCE = 3.6  # [N] 003 §IV
 
 
 def _calibration() -> Any:
-    from workbench.rigs.haptic_calibration import lever_calibration
+    from workbench.devices.haptic_hand.rigs.calibration import lever_calibration
 
     return lever_calibration()
 
 
 def _train(data: Any) -> Any:
-    from workbench.learning.motor_model import fit_motor_model
+    from workbench.devices.haptic_hand.motor_model import fit_motor_model
 
     return fit_motor_model(data.torque_measured, data.current)
 
@@ -36,7 +36,7 @@ def _tracking_setup() -> Any:
 
 
 def _tracking(model: Any) -> None:
-    from workbench.rigs.haptic_force_tracking import run_force_tracking
+    from workbench.devices.haptic_hand.rigs.force_tracking import run_force_tracking
 
     run_force_tracking(REFERENCE, model, duration=SIM_TIME)
 

@@ -1,6 +1,7 @@
 """Kalman filter of 002 §III-A eqs. 1-4 over long recordings.
 
-"kalman-filter-1h-20ch": :func:`workbench.systems.kalman_filter.kalman_filter` on one hour of 20
+"kalman-filter-1h-20ch": :func:`workbench.devices.bcl13.systems.kalman_filter.kalman_filter` on one
+hour of 20
 Leap angles at 50 Hz (180000 x 20) with realistic whole-frame tracking dropouts (bursts at 0.2/s,
 mean 3 frames, shared by all channels as a Leap dropout blanks the whole hand); the data are made
 in the untimed setup. Target 1 s on a 2-core machine.
@@ -12,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 RATE = 50.0  # [Hz] 002 §III-A dt = 20 ms
 DURATION = 3600.0  # [s]
@@ -33,7 +34,7 @@ def _data() -> Any:
 
 
 def _filter(z: Any) -> None:
-    from workbench.systems.kalman_filter import kalman_filter
+    from workbench.devices.bcl13.systems.kalman_filter import kalman_filter
 
     kalman_filter(z)
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 GRASP_Q = -0.2443  # [rad] 001 §IV-B grasp configuration
 CALLS = 200
@@ -20,14 +20,14 @@ SIM_TIME = 3.0  # [s]
 
 
 def _stiffness_setup() -> Any:
-    from workbench.optimization.delta_stiffness import loaded_joint_torque
+    from workbench.devices.softdelta.stiffness import loaded_joint_torque
 
     q = np.full(3, GRASP_Q)
     return q, np.full(3, 10.0), loaded_joint_torque(q)
 
 
 def _stiffness_calls(state: Any) -> None:
-    from workbench.optimization.delta_stiffness import cartesian_stiffness
+    from workbench.devices.softdelta.stiffness import cartesian_stiffness
 
     q, sigma, tau = state
     for _ in range(CALLS):
@@ -35,13 +35,13 @@ def _stiffness_calls(state: Any) -> None:
 
 
 def _map(_: Any) -> None:
-    from workbench.optimization.delta_stiffness import stiffness_map
+    from workbench.devices.softdelta.stiffness import stiffness_map
 
     stiffness_map()
 
 
 def _hold_setup(robot: str) -> Any:
-    from workbench.grippers.softdelta import SoftDeltaConfig, build_softdelta_diagram
+    from workbench.devices.softdelta.diagram import SoftDeltaConfig, build_softdelta_diagram
 
     preset = 0.9 if robot == "soft" else 0.0
     return build_softdelta_diagram(SoftDeltaConfig(robot=robot, preset=preset))
@@ -61,7 +61,7 @@ def _hold(delta: Any) -> None:
 
 
 def _tracking(_: Any) -> None:
-    from workbench.rigs.softdelta_tracking import run_pid
+    from workbench.devices.softdelta.rigs.tracking import run_pid
 
     run_pid()  # builds the diagram + controller, simulates the 3 s cycle, resamples the logs
 

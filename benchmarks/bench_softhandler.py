@@ -11,16 +11,16 @@ from __future__ import annotations
 import tempfile
 from typing import Any
 
-from workbench.bench import Case
+from workbench.core.bench import Case
 
 TRIAL_TARGET = 2.0  # [s] wall per trial
 QUICK_TARGET = 90.0  # [s] wall for the quick sweep on 2 cores
 
 
 def _trial_setup(robot: str) -> Any:
-    from workbench.grippers.softhandler import SoftHandlerConfig
-    from workbench.params.softhandler import TrialTiming
-    from workbench.rigs.softhandler_grid import learned_feedforward
+    from workbench.devices.softhandler.diagram import SoftHandlerConfig
+    from workbench.devices.softhandler.params.cell import TrialTiming
+    from workbench.devices.softhandler.rigs.grid import learned_feedforward
 
     if robot == "soft":
         learned_feedforward(TrialTiming())  # learned once per process, not per trial
@@ -28,16 +28,16 @@ def _trial_setup(robot: str) -> Any:
 
 
 def _trial(config: Any) -> None:
-    from workbench.rigs.softhandler_grid import run_grasp_trial
+    from workbench.devices.softhandler.rigs.grid import run_grasp_trial
 
     run_grasp_trial(config)  # builds the cell, simulates 4.4 s, measures
 
 
 def _quick_sweep(_: Any) -> None:
-    from workbench.params.softhandler import TrialTiming
-    from workbench.rigs.softhandler_grid import grid_specs, grid_trial, learned_feedforward
-    from workbench.store import TrialStore
-    from workbench.sweep import run_sweep
+    from workbench.core.store import TrialStore
+    from workbench.core.sweep import run_sweep
+    from workbench.devices.softhandler.params.cell import TrialTiming
+    from workbench.devices.softhandler.rigs.grid import grid_specs, grid_trial, learned_feedforward
 
     learned_feedforward.cache_clear()
     learned_feedforward(TrialTiming())  # part of the quick run: learned once, before the fork

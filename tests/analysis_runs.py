@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from workbench.cli import main
+from workbench.core.cli import main
 
 
 def reproduce_quick(tmp_path_factory: pytest.TempPathFactory, names: Sequence[str]) -> Path:

@@ -1,0 +1,363 @@
+"""Hand-tracking recordings (Leap Motion Controller, 002 §II-D, §III-A) as CSV files.
+
+Format (UTF-8 text, one frame per line, comma separated, no quoting):
+
+1. Optional metadata lines before the header, each ``# key: value`` (key non-empty, without
+   ``:``; keys unique; e.g. ``rate``, ``source``, ``handedness``). Values are kept as strings.
+2. The header, exactly::
+
+       time_s,hand_count,confidence_1,confidence_2,L1,L2,...,L20
+
+3. One data line per frame (at least one), 24 fields:
+
+   * ``time_s`` [s]: finite, strictly increasing;
+   * ``hand_count``: integer >= 0, the number of hands the tracker sees (>= 2 is the paper's
+     stop command, 002 §II-D);
+   * ``confidence_1``, ``confidence_2``: per-hand tracking confidence in [0, 1]; present exactly
+     for the hands seen (confidence_1 iff hand_count >= 1, confidence_2 iff hand_count >= 2),
+     blank (or ``nan``) otherwise;
+   * ``L1`` .. ``L20`` [rad]: the first hand's 20 Leap DOF angles (002 Fig. 2b,
+     :data:`workbench.devices.bcl13.params.hand_kinematics.LEAP_DOFS`), |angle| <= pi; blank (or
+     ``nan``) when
+     not tracked, and all blank when hand_count = 0.
+
+Blank lines are ignored. Example (two frames, the second a dropout; angle columns shortened)::
+
+    # rate: 50
+    # source: workbench.devices.bcl13.rigs.leap_synthetic
+    # handedness: right
+    time_s,hand_count,confidence_1,confidence_2,L1,L2,...,L20
+    0.0,1,0.97,,0.0123,0.4,...,-0.01
+    0.02,0,,,,,...,
+
+:func:`load_recording` rejects a malformed file with :class:`RecordingFormatError`, naming the file,
+the 1-based line number and what is wrong. :func:`save_recording` writes atomically with repr
+(shortest round-trip) floats, so ``load_recording(save_recording(rec, p)) == rec`` exactly.
+Both go line by line in Python (about 20 us a frame: an hour at 50 Hz loads in ~3.5 s).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import types
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from workbench.core.arrays import readonly
+from workbench.core.atomic import write_text
+from workbench.devices.bcl13.params.hand_kinematics import LEAP_DOFS
+
+__all__ = [
+    "ANGLE_BOUND",
+    "ANGLE_COLUMNS",
+    "COLUMNS",
+    "LeapRecording",
+    "RecordingFormatError",
+    "load_recording",
+    "save_recording",
+]
+
+#: [rad] sanity bound on a reported angle (no hand joint turns by more than half a turn).
+ANGLE_BOUND = math.pi
+#: The angle columns, L1..L20 (the Leap DOFs L-1..L-20 of 002 Fig. 2b).
+ANGLE_COLUMNS: tuple[str, ...] = tuple(f"L{i + 1}" for i in range(len(LEAP_DOFS)))
+#: The header, in order.
+COLUMNS: tuple[str, ...] = ("time_s", "hand_count", "confidence_1", "confidence_2", *ANGLE_COLUMNS)
+
+
+class RecordingFormatError(ValueError):
+    """A malformed recording file: ``path:line: what is wrong`` (line is 1-based, 0 = file)."""
+
+    def __init__(self, path: str | os.PathLike, line: int, message: str) -> None:
+        self.path = str(path)
+        self.line = int(line)
+        self.message = message
+        where = f"{self.path}:{self.line}" if self.line > 0 else self.path
+        super().__init__(f"{where}: {message}")
+
+
+def _frame_problem(
+    t: float, count: int, conf: np.ndarray, angles: np.ndarray, t_prev: float | None
+) -> str | None:
+    """What is wrong with one frame, or None."""
+    t = float(t)
+    conf = [float(c) for c in conf]
+    angles = np.asarray(angles, dtype=float)
+    if not math.isfinite(t):
+        return f"time_s = {t!r} must be finite"
+    if t_prev is not None and not t > t_prev:
+        return (
+            f"time_s = {t!r} s is not after the previous frame's {t_prev!r} s (strictly increasing)"
+        )
+    if count < 0:
+        return f"hand_count = {count} must be >= 0"
+    for h in range(2):
+        c = conf[h]
+        name = f"confidence_{h + 1}"
+        if count > h:
+            if not math.isfinite(c) or not 0.0 <= c <= 1.0:
+                return f"{name} = {c!r} must be in [0, 1] (hand_count = {count})"
+        elif not math.isnan(c):
+            return f"{name} = {c!r} must be blank when hand_count = {count}"
+    bad = np.flatnonzero(np.isinf(angles) | (np.abs(angles) > ANGLE_BOUND))
+    if bad.size:
+        j = int(bad[0])
+        return f"{ANGLE_COLUMNS[j]} = {float(angles[j])!r} rad is outside [-pi, pi]"
+    if count == 0 and not np.all(np.isnan(angles)):
+        j = int(np.flatnonzero(~np.isnan(angles))[0])
+        return f"{ANGLE_COLUMNS[j]} = {float(angles[j])!r} must be blank when hand_count = 0"
+    return None
+
+
+def _first_bad_frame(t, counts, conf, angles) -> tuple[int, str] | None:
+    """(index, problem) of the first frame :func:`_frame_problem` rejects, or None."""
+    bad = _bad_frames(t, counts, conf, angles)
+    if not bad.size:
+        return None
+    k = int(bad[0])
+    previous = float(t[k - 1]) if k else None
+    return k, str(_frame_problem(float(t[k]), int(counts[k]), conf[k], angles[k], previous))
+
+
+def _bad_frames(t, counts, conf, angles) -> np.ndarray:
+    """Indices of the frames :func:`_frame_problem` rejects (vectorised)."""
+    with np.errstate(invalid="ignore"):
+        bad = ~np.isfinite(t) | (counts < 0)
+        bad[1:] |= ~(t[1:] > t[:-1])
+        for h in range(2):
+            c = conf[:, h]
+            present = counts > h
+            bad |= np.where(present, ~(np.isfinite(c) & (c >= 0.0) & (c <= 1.0)), ~np.isnan(c))
+        bad |= np.any(np.isinf(angles) | (np.abs(angles) > ANGLE_BOUND), axis=1)
+        bad |= (counts == 0) & ~np.all(np.isnan(angles), axis=1)
+    return np.flatnonzero(bad)
+
+
+@dataclass(frozen=True)
+class LeapRecording:
+    """A hand-tracking recording: N frames (read-only arrays).
+
+    Attributes:
+        time: (N,) [s] strictly increasing frame times.
+        hand_count: (N,) int, hands seen per frame (>= 0).
+        confidence: (N, 2) per-hand confidence in [0, 1], NaN where that hand is absent.
+        angles: (N, 20) [rad] the first hand's Leap angles L-1..L-20, NaN where not tracked.
+        metadata: ``key -> value`` strings (the ``# key: value`` lines).
+    """
+
+    time: np.ndarray
+    hand_count: np.ndarray
+    confidence: np.ndarray
+    angles: np.ndarray
+    metadata: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        t = readonly(self.time, float)
+        counts_raw = np.asarray(self.hand_count)
+        if counts_raw.size and not np.all(np.isfinite(counts_raw.astype(float))):
+            raise ValueError("hand_count must be finite integers >= 0.")
+        if counts_raw.size and np.any(
+            counts_raw.astype(float) != np.round(counts_raw.astype(float))
+        ):
+            raise ValueError("hand_count must be integers >= 0.")
+        counts = readonly(counts_raw, np.int64)
+        conf = readonly(self.confidence, float)
+        angles = readonly(self.angles, float)
+        n = t.shape[0] if t.ndim == 1 else -1
+        if n < 1:
+            raise ValueError(f"time must be a 1-D array of >= 1 frame; got shape {t.shape}.")
+        for name, arr, shape in (
+            ("hand_count", counts, (n,)),
+            ("confidence", conf, (n, 2)),
+            ("angles", angles, (n, len(LEAP_DOFS))),
+        ):
+            if arr.shape != shape:
+                raise ValueError(f"{name} has shape {arr.shape}; expected {shape} for {n} frames.")
+        first = _first_bad_frame(t, counts, conf, angles)
+        if first is not None:
+            raise ValueError(f"frame {first[0]}: {first[1]}.")
+        meta = {str(k): str(v) for k, v in dict(self.metadata).items()}
+        for key, value in meta.items():
+            if not key.strip() or ":" in key or "\n" in key or key != key.strip():
+                raise ValueError(f"metadata key {key!r} must be non-empty, trimmed, without ':'.")
+            if "\n" in value or "\r" in value or value != value.strip():
+                raise ValueError(
+                    f"metadata value {value!r} (key {key!r}) must be one trimmed line."
+                )
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "hand_count", counts)
+        object.__setattr__(self, "confidence", conf)
+        object.__setattr__(self, "angles", angles)
+        object.__setattr__(self, "metadata", types.MappingProxyType(meta))
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.time.shape[0])
+
+    @property
+    def tracked(self) -> np.ndarray:
+        """(N,) bool: the first hand is seen with all 20 angles."""
+        return (self.hand_count >= 1) & np.all(np.isfinite(self.angles), axis=1)
+
+    def angle(self, label: str) -> np.ndarray:
+        """(N,) [rad] one Leap DOF by label ("L-5" or "L5")."""
+        from workbench.devices.bcl13.params.hand_kinematics import leap_index
+
+        return self.angles[:, leap_index(label)]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, LeapRecording):
+            return NotImplemented
+        return (
+            np.array_equal(self.time, other.time)
+            and np.array_equal(self.hand_count, other.hand_count)
+            and np.array_equal(self.confidence, other.confidence, equal_nan=True)
+            and np.array_equal(self.angles, other.angles, equal_nan=True)
+            and dict(self.metadata) == dict(other.metadata)
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # arrays: equality by value, not hashable
+
+
+def _cell(x: float) -> str:
+    return "" if math.isnan(x) else repr(float(x))
+
+
+def save_recording(rec: LeapRecording, path: str | os.PathLike) -> Path:
+    """Write ``rec`` to ``path`` (atomic; exact round trip through :func:`load_recording`)."""
+    if not isinstance(rec, LeapRecording):
+        raise ValueError(f"rec = {type(rec).__name__} must be a LeapRecording.")
+    lines = [f"# {key}: {value}" for key, value in rec.metadata.items()]
+    lines.append(",".join(COLUMNS))
+    for k in range(rec.num_frames):
+        cells = [repr(float(rec.time[k])), str(int(rec.hand_count[k]))]
+        cells += [_cell(c) for c in rec.confidence[k]]
+        cells += [_cell(a) for a in rec.angles[k]]
+        lines.append(",".join(cells))
+    return write_text(path, "\n".join(lines) + "\n")
+
+
+def _number(path, line_no: int, column: str, text: str) -> float:
+    cell = text.strip()
+    if cell == "" or cell.lower() == "nan":
+        return math.nan
+    try:
+        return float(cell)
+    except ValueError:
+        raise RecordingFormatError(
+            path, line_no, f"column {column}: {text!r} is not a number"
+        ) from None
+
+
+def load_recording(path: str | os.PathLike) -> LeapRecording:
+    """Read a recording (module docstring), validating every line.
+
+    Raises:
+        RecordingFormatError: naming the file, the 1-based line and the problem.
+        FileNotFoundError: no such file.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise RecordingFormatError(path, 0, f"not UTF-8 text ({exc.reason})") from None
+    metadata: dict[str, str] = {}
+    header_seen = False
+    times: list[float] = []
+    counts: list[int] = []
+    confs: list[tuple[float, float]] = []
+    angles: list[list[float]] = []
+    line_numbers: list[int] = []  # the file line of each frame
+    for line_no, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        if not header_seen:
+            if line.startswith("#"):
+                key, sep, value = line[1:].partition(":")
+                key, value = key.strip(), value.strip()
+                if not sep or not key:
+                    raise RecordingFormatError(
+                        path, line_no, f"metadata line {raw!r} must read '# key: value'"
+                    )
+                if key in metadata:
+                    raise RecordingFormatError(path, line_no, f"duplicate metadata key {key!r}")
+                metadata[key] = value
+                continue
+            names = tuple(c.strip() for c in line.split(","))
+            if names != COLUMNS:
+                missing = [c for c in COLUMNS if c not in names]
+                extra = [c for c in names if c not in COLUMNS]
+                detail = "; ".join(
+                    part
+                    for part in (
+                        f"missing {', '.join(missing)}" if missing else "",
+                        f"unexpected {', '.join(repr(e) for e in extra)}" if extra else "",
+                        "columns out of order" if not missing and not extra else "",
+                    )
+                    if part
+                )
+                raise RecordingFormatError(
+                    path, line_no, f"header is wrong ({detail}); expected {','.join(COLUMNS)}"
+                )
+            header_seen = True
+            continue
+        if line.startswith("#"):
+            raise RecordingFormatError(
+                path, line_no, "metadata lines ('# key: value') must come before the header"
+            )
+        cells = raw.split(",")
+        if len(cells) != len(COLUMNS):
+            kind = "missing" if len(cells) < len(COLUMNS) else "extra"
+            raise RecordingFormatError(
+                path,
+                line_no,
+                f"{len(cells)} fields ({kind} columns); expected {len(COLUMNS)}: "
+                + ",".join(COLUMNS),
+            )
+        t = _number(path, line_no, "time_s", cells[0])
+        if math.isnan(t):
+            raise RecordingFormatError(path, line_no, "time_s is blank; every frame needs a time")
+        count_text = cells[1].strip()
+        try:
+            count = int(count_text)
+        except ValueError:
+            raise RecordingFormatError(
+                path, line_no, f"hand_count = {count_text!r} must be an integer >= 0"
+            ) from None
+        conf = np.array(
+            [_number(path, line_no, f"confidence_{h + 1}", cells[2 + h]) for h in (0, 1)]
+        )
+        row = np.array(
+            [_number(path, line_no, c, v) for c, v in zip(ANGLE_COLUMNS, cells[4:], strict=True)]
+        )
+        line_numbers.append(line_no)
+        times.append(t)
+        counts.append(count)
+        confs.append((float(conf[0]), float(conf[1])))
+        angles.append(row.tolist())
+    if not header_seen:
+        raise RecordingFormatError(
+            path, 0, "empty file: no header line " + ",".join(COLUMNS[:4]) + ",L1..L20"
+        )
+    if not times:
+        raise RecordingFormatError(
+            path, 0, "no data lines after the header (a recording needs >= 1 frame)"
+        )
+    # the frame rules, checked once for the whole file (vectorised), reported at the line
+    first = _first_bad_frame(
+        np.array(times), np.array(counts, dtype=np.int64), np.array(confs), np.array(angles)
+    )
+    if first is not None:
+        raise RecordingFormatError(path, line_numbers[first[0]], first[1])
+    return LeapRecording(
+        np.array(times),
+        np.array(counts, dtype=np.int64),
+        np.array(confs),
+        np.array(angles),
+        metadata,
+    )

@@ -1,0 +1,1 @@
+"""devices/bcl13/systems."""

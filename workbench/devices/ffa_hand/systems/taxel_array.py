@@ -1,0 +1,314 @@
+"""m fingers x n piezoresistive taxels (000 Fig. 4): contact results -> taxel loads -> voltages.
+
+Each finger f has a pad body B_f and a pad frame S_f (pose X_BS_f in B_f; frame convention in
+:mod:`workbench.devices.ffa_hand.params.taxels`: z_S the outward pad normal, x_S along the finger,
+taxel i centred
+at x_i = (i - (n - 1) / 2)(side + gap), y = 0).
+
+Loads (continuous, direct feedthrough). For each contact involving a collision geometry of B_f:
+
+* point contact: the contact point C (``contact_point()``, in W) is expressed in S,
+  p_SC = X_WS^-1 p_WC with X_WS = X_WB X_BS, and its load is the pad-normal component
+  |f_C . z_S| of the contact force (a thin-film taxel reads the compression through its
+  thickness; shear is not read);
+* hydroelastic contact: the surface's total force F (``F_Ac_W``, including dissipation) gives the
+  pad-normal load |F . z_S|, distributed over the surface's faces in proportion to the elastic
+  normal force p_j A_j |n_j . z_S| of face j (pressure at the face centroid, exact for the
+  linear pressure field; centroid rule), each face acting at its centroid. The loads therefore
+  sum to the same total as point contact would report, and the footprint assignment integrates
+  the pressure over each taxel to within the mesh resolution;
+* deformable contacts are not read.
+
+Each point (or face centroid) is assigned by :func:`assign_to_taxels`: it loads taxel i when
+|x - x_i| <= side/2, |y| <= side/2 and |z| <= surface_tolerance; points in the 4 mm gaps, outside
+the array, or off the pad surface load no taxel (no spread: the fabric of 000 is cut per taxel).
+
+Voltages (sampled at h = ``params.sample_period``, 100 Hz by default). At sample k (t_k = k h)
+with the loads F_k:
+
+    V_k = lsb clip(floor((V(F_k / side^2) + sigma n_k) / lsb), 0, 2^bits - 1)
+
+with V the divider law of :func:`workbench.devices.ffa_hand.params.taxels.voltage_from_pressure`,
+sigma =
+``noise_std`` and n_k ~ N(0, 1) the draws of sample k
+(:class:`~workbench.physics.sample_noise.SampleNoise`: a pure function of the seed and k).
+Before the first sample the output holds the quantised idle voltage.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.multibody.tree import BodyIndex
+from pydrake.systems.framework import (
+    BasicVector,
+    Context,
+    DiscreteValues,
+    InputPort,
+    LeafSystem,
+    OutputPort,
+)
+
+from workbench.devices.ffa_hand.params.taxels import (
+    TaxelArrayParams,
+    adc_counts_from_voltage,
+    voltage_from_load,
+)
+from workbench.physics.sample_noise import SampleNoise
+
+__all__ = ["TaxelArray", "assign_to_taxels"]
+
+
+def assign_to_taxels(
+    points_S: np.ndarray, forces_n: np.ndarray, params: TaxelArrayParams | None = None
+) -> np.ndarray:
+    """(n) [N] the load on each taxel of one array from K contact points.
+
+    Args:
+        points_S: (K, 2) or (K, 3) [m] contact points in the pad frame S (x, y[, z]); with a z
+            column, points with |z| > ``params.surface_tolerance`` load no taxel.
+        forces_n: (K) [N] normal load of each point, >= 0.
+        params: the array's TaxelArrayParams.
+
+    A point loads taxel i when |x - x_i| <= side/2 and |y| <= side/2 (closed squares); points in
+    the gaps or outside load none. Raises ValueError on bad shapes, non-finite values or
+    negative loads.
+    """
+    p = TaxelArrayParams() if params is None else params
+    pts = np.asarray(points_S, dtype=float)
+    f = np.asarray(forces_n, dtype=float).reshape(-1)
+    if pts.size == 0 and f.size == 0:
+        return np.zeros(p.num_taxels)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3) or pts.shape[0] != f.shape[0]:
+        raise ValueError(
+            f"points_S has shape {pts.shape} and forces_n {f.shape}: expected (K, 2) or (K, 3) "
+            f"points [m] in the pad frame S and K loads [N]."
+        )
+    if not (np.all(np.isfinite(pts)) and np.all(np.isfinite(f))):
+        raise ValueError("points_S and forces_n must be finite.")
+    if np.any(f < 0.0):
+        raise ValueError(f"forces_n = {f!r} N must be >= 0 (normal compressive loads).")
+    half = 0.5 * p.side
+    inside = np.abs(pts[:, 1]) <= half
+    if pts.shape[1] == 3:
+        inside &= np.abs(pts[:, 2]) <= p.surface_tolerance
+    # (K, n): point k inside taxel i's square
+    member = (np.abs(pts[:, :1] - p.centres[None, :]) <= half) & inside[:, None]
+    return member.T.astype(float) @ f
+
+
+class TaxelArray(LeafSystem):
+    """Piezoresistive taxel arrays on m finger pads: loads from contact, sampled voltages.
+
+    .. pydrake_system::
+        name: TaxelArray
+        input_ports:
+        - contact_results
+        - body_poses
+        output_ports:
+        - taxel_load
+        - taxel_voltage
+
+    Inputs: ``contact_results`` the plant's ContactResults (point pairs and hydroelastic
+    surfaces); ``body_poses`` the plant's body poses (``plant.get_body_poses_output_port()``,
+    a list of RigidTransform X_WB indexed by BodyIndex).
+
+    Outputs: ``taxel_load`` (m n) [N], finger-major (finger f, taxel i at f n + i), the normal
+    load on each taxel now (continuous, module docstring); ``taxel_voltage`` (m n) [V] the
+    quantised, noisy divider reading held from the last 100 Hz sample.
+
+    Args:
+        plant: the finalised MultibodyPlant holding the pad bodies (used at construction only,
+            to find each pad body's collision geometries).
+        pad_bodies: m BodyIndex, the body carrying each finger's array.
+        X_BS: m RigidTransform, the pad frame S of each array in its body B.
+        params: TaxelArrayParams shared by all arrays.
+        seed: integer >= 0 seeding the noise.
+    """
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        pad_bodies: Sequence[BodyIndex],
+        X_BS: Sequence[RigidTransform],
+        params: TaxelArrayParams | None = None,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        params = TaxelArrayParams() if params is None else params
+        if not isinstance(params, TaxelArrayParams):
+            raise ValueError(f"params = {params!r} must be a TaxelArrayParams.")
+        bodies = list(pad_bodies)
+        poses = list(X_BS)
+        if not bodies or not all(isinstance(b, BodyIndex) for b in bodies):
+            raise ValueError(f"pad_bodies = {bodies!r} must be a non-empty list of BodyIndex.")
+        if len(set(int(b) for b in bodies)) != len(bodies):
+            raise ValueError(f"pad_bodies = {bodies!r} must be distinct (one array per body).")
+        if len(poses) != len(bodies) or not all(isinstance(X, RigidTransform) for X in poses):
+            raise ValueError(
+                f"X_BS must be {len(bodies)} RigidTransforms (one per pad body), got {poses!r}."
+            )
+        if not plant.is_finalized():
+            raise ValueError("plant must be finalised before building a TaxelArray.")
+        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"seed = {seed!r} must be an integer >= 0 (numpy SeedSequence).")
+        self._p = params
+        self._seed = seed
+        self._m = m = len(bodies)
+        self._n = n = params.num_taxels
+        self._noise = SampleNoise(seed, m * n)
+        self._bodies = [int(b) for b in bodies]
+        self._X_BS = [RigidTransform(X) for X in poses]
+        self._finger_of_body = {b: f for f, b in enumerate(self._bodies)}
+        self._finger_of_geometry = {}
+        for f, b in enumerate(bodies):
+            for g in plant.GetCollisionGeometriesForBody(plant.get_body(b)):
+                self._finger_of_geometry[g] = f
+
+        self._contact_port = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults())
+        )
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()])
+        )
+        v0 = self.quantise(np.full(m * n, params.idle_voltage))
+        self._voltage_index = self.DeclareDiscreteState(v0)
+        self._sample_index = self.DeclareDiscreteState(np.zeros(1))
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=params.sample_period, offset_sec=0.0, update=self._update
+        )
+        self._load_port = self.DeclareVectorOutputPort("taxel_load", m * n, self._calc_load)
+        self._voltage_port = self.DeclareStateOutputPort("taxel_voltage", self._voltage_index)
+
+    # --- properties
+    @property
+    def params(self) -> TaxelArrayParams:
+        return self._p
+
+    @property
+    def num_fingers(self) -> int:
+        return self._m
+
+    @property
+    def seed(self) -> int:
+        return self._seed
+
+    @property
+    def sample_period(self) -> float:
+        """[s] the read-out sample period h (0.01 s)."""
+        return self._p.sample_period
+
+    # --- ports
+    def get_contact_results_input_port(self) -> InputPort:
+        return self._contact_port
+
+    def get_body_poses_input_port(self) -> InputPort:
+        return self._poses_port
+
+    def get_taxel_load_output_port(self) -> OutputPort:
+        return self._load_port
+
+    def get_taxel_voltage_output_port(self) -> OutputPort:
+        return self._voltage_port
+
+    # --- helpers
+    def sample_count(self, context: Context) -> int:
+        """Number of samples taken so far (the k of the next sample)."""
+        return int(context.get_discrete_state(self._sample_index).value()[0])
+
+    def noise(self, k: int) -> np.ndarray:
+        """(m n) standard-normal draws of sample k (a pure function of seed and k)."""
+        return self._noise(k)
+
+    def quantise(self, voltage: np.ndarray) -> np.ndarray:
+        """[V] the ADC reading counts * lsb of analog voltages ``voltage``."""
+        return np.asarray(adc_counts_from_voltage(np.asarray(voltage, float), self._p)) * (
+            self._p.lsb
+        )
+
+    def reading(self, load: np.ndarray, k: int) -> np.ndarray:
+        """(m n) [V] the sampled voltage for taxel loads ``load`` [N] at sample k."""
+        v = np.asarray(voltage_from_load(np.asarray(load, float), self._p))
+        return self.quantise(v + self._p.noise_std * self.noise(k))
+
+    def contacts_in_pad_frame(self, context: Context) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Per finger, (points (K, 3) [m] in S, pad-normal loads (K) [N]) of the current
+        contacts on its pad body (hydroelastic surfaces as face centroids)."""
+        results = self._contact_port.Eval(context)
+        poses = self._poses_port.Eval(context)
+        X_SW = [
+            (poses[b] @ X).inverse() if b < len(poses) else None
+            for b, X in zip(self._bodies, self._X_BS, strict=True)
+        ]
+        if any(X is None for X in X_SW):
+            raise ValueError(
+                f"body_poses has {len(poses)} entries; pad bodies {self._bodies} need more: "
+                f"connect plant.get_body_poses_output_port()."
+            )
+        pts: list[list[np.ndarray]] = [[] for _ in range(self._m)]
+        loads: list[list[float]] = [[] for _ in range(self._m)]
+        for c in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(c)
+            fingers = {
+                self._finger_of_body.get(int(info.bodyA_index())),
+                self._finger_of_body.get(int(info.bodyB_index())),
+            } - {None}
+            f_W = np.asarray(info.contact_force())
+            p_WC = np.asarray(info.contact_point())
+            for f in fingers:
+                R_SW = X_SW[f].rotation().matrix()
+                pts[f].append(X_SW[f] @ p_WC)
+                loads[f].append(abs(float(R_SW[2] @ f_W)))
+        for c in range(results.num_hydroelastic_contacts()):
+            info = results.hydroelastic_contact_info(c)
+            surface = info.contact_surface()
+            fingers = {
+                self._finger_of_geometry.get(surface.id_M()),
+                self._finger_of_geometry.get(surface.id_N()),
+            } - {None}
+            if not fingers:
+                continue
+            F_W = np.asarray(info.F_Ac_W().translational())
+            field = surface.tri_e_MN() if surface.is_triangle() else surface.poly_e_MN()
+            nf = surface.num_faces()
+            centroids = np.array([np.asarray(surface.centroid(j)) for j in range(nf)])
+            normals = np.array([np.asarray(surface.face_normal(j)) for j in range(nf)])
+            areas = np.array([surface.area(j) for j in range(nf)])
+            pressure = np.array(
+                [max(field.EvaluateCartesian(j, centroids[j]), 0.0) for j in range(nf)]
+            )
+            for f in fingers:
+                R_SW = X_SW[f].rotation().matrix()
+                weight = pressure * areas * np.abs(normals @ R_SW[2])
+                total = weight.sum()
+                if total <= 0.0:
+                    continue
+                load = abs(float(R_SW[2] @ F_W)) * weight / total
+                for j in range(nf):
+                    pts[f].append(X_SW[f] @ centroids[j])
+                    loads[f].append(float(load[j]))
+        return [
+            (np.reshape(np.array(p, dtype=float), (-1, 3)), np.array(q, dtype=float))
+            for p, q in zip(pts, loads, strict=True)
+        ]
+
+    def loads(self, context: Context) -> np.ndarray:
+        """(m n) [N] the taxel loads now (the ``taxel_load`` output)."""
+        out = np.zeros(self._m * self._n)
+        for f, (p_S, f_n) in enumerate(self.contacts_in_pad_frame(context)):
+            out[f * self._n : (f + 1) * self._n] = assign_to_taxels(p_S, f_n, self._p)
+        return out
+
+    # --- internals
+    def _calc_load(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(self.loads(context))
+
+    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        k = self.sample_count(context)
+        v = self.reading(self._load_port.Eval(context), k)
+        discrete_state.get_mutable_vector(self._voltage_index).SetFromVector(v)
+        discrete_state.get_mutable_vector(self._sample_index).SetFromVector([k + 1.0])

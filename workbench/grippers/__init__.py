@@ -1,1 +1,0 @@
-"""Layer: grippers (see DESIGN.md)."""

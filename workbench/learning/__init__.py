@@ -1,1 +1,0 @@
-"""Layer: learning (see DESIGN.md)."""

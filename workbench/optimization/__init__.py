@@ -1,1 +1,0 @@
-"""MathematicalProgram modules: plain functions, inputs -> frozen result dataclass."""

@@ -1,1 +1,0 @@
-"""Frozen, cited parameter dataclasses, one module per device (bottom layer)."""

@@ -1,1 +1,0 @@
-"""Layer: rigs (see DESIGN.md)."""

@@ -1,1 +1,0 @@
-"""Layer: systems (see DESIGN.md)."""
