@@ -62,7 +62,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Drake models and optimisation of published soft grippers.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    sub.add_parser("list", help="every analysis and the paper result it reproduces")
+    listing = sub.add_parser("list", help="every analysis and the paper result it reproduces")
+    listing.add_argument(
+        "--devices", action="store_true", help="list the registered devices instead"
+    )
 
     run = sub.add_parser("run", help="run one analysis into a new run folder")
     run.add_argument("name", help="analysis name (see `workbench list`)")
@@ -75,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(reproduce)
 
     view = sub.add_parser("view", help="show a device in Meshcat (live sliders or recorded HTML)")
-    view.add_argument("device", help="device folder under urdf/ (e.g. frog)")
+    view.add_argument("device", help="a registered device (see `workbench list --devices`)")
     view.add_argument(
         "--record",
         type=Path,
@@ -136,7 +139,20 @@ def _print_result(result) -> None:
         print(s["error"], file=sys.stderr)
 
 
-def cmd_list(_: argparse.Namespace) -> int:
+def cmd_list_devices() -> int:
+    from workbench.core.devices import discover_devices
+
+    devices = discover_devices()
+    width = max((len(name) for name in devices), default=0)
+    for name, device in devices.items():
+        paper = f"paper {device.paper}" if device.paper else "own device"
+        print(f"{name.ljust(width)}  {device.title} ({paper}); folder {device.folder}")
+    return 0
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    if args.devices:
+        return cmd_list_devices()
     from workbench.core.analyses import discover
 
     analyses = discover()

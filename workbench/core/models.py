@@ -55,6 +55,7 @@ __all__ = [
     "package_name",
     "package_url",
     "register_model_package",
+    "resolve_package_url",
     "scene_files",
 ]
 
@@ -137,6 +138,25 @@ def package_url(path: Path | str, root: Path | None = None) -> str:
             f"under it (see urdf/README.md)."
         )
     return f"package://{package_name(folder)}/{candidate.relative_to(folder).as_posix()}"
+
+
+def resolve_package_url(url: str, root: Path | None = None) -> Path:
+    """The file behind a ``package://<package>/<path>`` URL of the model package.
+
+    Raises:
+        ValueError: a URL of another package, or one that leaves the package.
+        FileNotFoundError: no such file.
+    """
+    folder = _root(root)
+    prefix = f"package://{package_name(folder)}/"
+    if not url.startswith(prefix):
+        raise ValueError(f"{url!r} is not a URL of the model package; expected {prefix}...")
+    path = (folder / url[len(prefix) :]).resolve()
+    if not path.is_relative_to(folder):
+        raise ValueError(f"{url!r} points outside the model package {folder}.")
+    if not path.is_file():
+        raise FileNotFoundError(f"{url} resolves to {path}, which does not exist.")
+    return path
 
 
 # --- discovery --------------------------------------------------------------------------------

@@ -7,10 +7,8 @@ from __future__ import annotations
 
 import contextlib
 import gc
-import importlib
 import math
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -22,16 +20,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
 from workbench.core import atomic
+from workbench.core.devices import Device, discover_devices, get_device
 from workbench.core.models import add_scene, device_scene
 
 __all__ = ["view_device"]
 
-
-#: Devices whose ``--record`` plays their input pipeline instead of a passive simulation:
-#: device -> "module:function" with signature
-#: ``f(meshcat, *, duration, recording) -> None`` (recording: a CSV path or None for the
-#: device's demo). The function builds its diagram into ``meshcat`` and records the animation.
-PIPELINE_RECORDERS = {"bcl13": "workbench.devices.bcl13.rigs.teleop:record_pipeline"}
 
 #: [s] simulated time of a passive recording when no duration is given.
 DEFAULT_RECORD_DURATION = 2.0
@@ -102,24 +95,32 @@ def view_device(
 ) -> Path | None:
     """Show ``device`` in Meshcat.
 
-    Live (``record`` is None): joint sliders for every joint; blocks until Ctrl-C, the
-    Meshcat "Stop" button or ``timeout`` [s] (None: no limit), returns None. Record: simulate
-    ``duration`` [s] (None: 2 s; for a pipeline device the whole recording) and write the
-    animation as a self-contained HTML page to ``record`` (``*.html``), returning its path.
-    Devices in PIPELINE_RECORDERS (bcl13) record their whole input pipeline playing
-    ``recording`` (a hand-tracking CSV; None: the device's demo).
+    ``device`` is a registered device (:mod:`workbench.core.devices`) or, with ``root``, a
+    scene folder of the model package at ``root``. Live (``record`` is None): joint sliders for
+    every joint of the scene; blocks until Ctrl-C, the Meshcat "Stop" button or ``timeout`` [s]
+    (None: no limit), returns None. Record: simulate ``duration`` [s] (None: 2 s; for a
+    pipeline device the whole recording) and write the animation as a self-contained HTML page
+    to ``record`` (``*.html``), returning its path. A registered device records its default
+    build (``DEVICE.build``: the device moves, e.g. FROG closing); one with a
+    ``record_pipeline`` (BCL-13) records its whole input pipeline playing ``recording`` (a
+    hand-tracking CSV; None: the device's demo). A scene of ``root`` is recorded passively.
 
     Raises:
         ValueError: unknown device (lists available ones and close matches), a ``record``
             path not ending in .html, a non-positive ``duration``, or ``recording`` given for a
             device without an input pipeline or without ``record``.
     """
-    scene = device_scene(device, root)
+    entry = None if root is not None else get_device(device)
+    if entry is None:
+        scene = device_scene(device, root)
+    else:
+        scene = None if entry.scene is None else entry.scene_path()
     if recording is not None:
-        if device not in PIPELINE_RECORDERS:
+        if entry is None or entry.record_pipeline is None:
+            pipelines = [d.name for d in discover_devices().values() if d.record_pipeline]
             raise ValueError(
                 f"--recording is for devices driven by an input recording "
-                f"({', '.join(sorted(PIPELINE_RECORDERS))}), not {device!r}."
+                f"({', '.join(pipelines)}), not {device!r}."
             )
         if record is None:
             raise ValueError("--recording needs --record FILE.html (the playback is recorded).")
@@ -135,12 +136,19 @@ def view_device(
     if meshcat is None:
         meshcat = Meshcat() if record is not None else StartMeshcat()
     try:
-        if record is not None and device in PIPELINE_RECORDERS:
-            _pipeline_recorder(device)(meshcat, duration=duration, recording=recording)
+        if record is not None and entry is not None and entry.record_pipeline is not None:
+            entry.record_pipeline(meshcat, duration=duration, recording=recording)
             atomic.write_text(record, meshcat.StaticHtml())
             return record
-        passive = DEFAULT_RECORD_DURATION if duration is None else duration
-        return _show(device, scene, meshcat, record, passive, root, timeout)
+        seconds = DEFAULT_RECORD_DURATION if duration is None else duration
+        if record is not None and entry is not None:
+            return _record_build(entry, meshcat, record, seconds)
+        if scene is None:
+            raise ValueError(
+                f"device {device!r} has no scene file to show live; record its default build "
+                f"instead (--record FILE.html)."
+            )
+        return _show(device, scene, meshcat, record, seconds, root, timeout)
     finally:
         meshcat.DeleteAddedControls()
         if own_meshcat:
@@ -150,9 +158,21 @@ def view_device(
             gc.collect()
 
 
-def _pipeline_recorder(device: str) -> Callable[..., None]:
-    module, function = PIPELINE_RECORDERS[device].split(":")
-    return getattr(importlib.import_module(module), function)
+def _record_build(entry: Device, meshcat: Meshcat, record: Path, duration: float) -> Path:
+    """Simulate the device's default build (``DEVICE.build``) for ``duration`` [s] into
+    ``meshcat``'s recording and write it to ``record``."""
+    built = entry.build(meshcat=meshcat)
+    simulator = Simulator(built.diagram)
+    if built.prepare is not None:
+        built.prepare(simulator.get_mutable_context())
+    frame_camera(meshcat, built.plant)
+    meshcat.StartRecording()
+    simulator.Initialize()
+    simulator.AdvanceTo(duration)
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    atomic.write_text(record, meshcat.StaticHtml())
+    return record
 
 
 def _show(

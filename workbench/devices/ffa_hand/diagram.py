@@ -68,11 +68,29 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, Box, ProximityProperties
+from pydrake.geometry import (
+    AddContactMaterial,
+    Box,
+    Meshcat,
+    MeshcatVisualizer,
+    ProximityProperties,
+    SceneGraph,
+)
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
 from pydrake.multibody.tree import Frame, ModelInstanceIndex, PdControllerGains
-from pydrake.systems.framework import DiagramBuilder, InputPort, LeafSystem, OutputPort
+from pydrake.systems.framework import (
+    Diagram,
+    DiagramBuilder,
+    InputPort,
+    LeafSystem,
+    OutputPort,
+)
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
@@ -102,8 +120,10 @@ __all__ = [
     "TAXEL_PAD_PROUD",
     "TAXEL_PAD_THICKNESS",
     "FFAHandConfig",
+    "FFAHandDiagram",
     "FFAHandHandles",
     "add_ffa_hand",
+    "build_ffa_hand_diagram",
     "half_shift",
     "pad_frames",
     "taxel_segments",
@@ -456,3 +476,49 @@ def wire_ffa_hand(
         systems={"schedule": schedule},
         supply_pressure=chambers.get_supply_pressure_input_port() if cfg.supply_input else None,
     )
+
+
+#: [m] height of the palm origin above the world origin in the default build.
+DEFAULT_PALM_HEIGHT = 0.3
+
+
+@dataclass(frozen=True)
+class FFAHandDiagram:
+    """The hand alone: palm frame P welded at (0, 0, ``DEFAULT_PALM_HEIGHT``) in W, axes of W.
+
+    Attributes: diagram, plant, scene_graph, instance (the hand's model instance), hand
+    (FFAHandHandles: supplies, chambers, taxels), config, visualizer (or None).
+    """
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    instance: ModelInstanceIndex
+    hand: FFAHandHandles
+    config: FFAHandConfig
+    visualizer: MeshcatVisualizer | None = None
+
+
+def build_ffa_hand_diagram(
+    config: FFAHandConfig | None = None,
+    meshcat: Meshcat | None = None,
+    time_step: float = 1e-3,
+) -> FFAHandDiagram:
+    """The hand of ``config`` with its pneumatics and taxels wired (:func:`wire_ffa_hand`), in a
+    SAP plant at ``time_step`` [s] (optionally in ``meshcat``): the fingers inflate to the
+    configured supply pressure from t = ``config.inflate_time``."""
+    cfg = FFAHandConfig() if config is None else config
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder
+    )
+    X_WP = RigidTransform([0.0, 0.0, DEFAULT_PALM_HEIGHT])
+    instance = add_ffa_hand(
+        plant, plant.world_frame(), X_WP, cfg.params, taxel_segment=cfg.taxel_segment
+    )
+    plant.Finalize()
+    hand = wire_ffa_hand(builder, plant, instance, cfg)
+    visualizer = (
+        None if meshcat is None else MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    )
+    return FFAHandDiagram(builder.Build(), plant, scene_graph, instance, hand, cfg, visualizer)

@@ -23,11 +23,18 @@ from pydrake.geometry import (
     Cylinder,
     GeometryId,
     GeometrySet,
+    Meshcat,
+    MeshcatVisualizer,
     ProximityProperties,
     SceneGraph,
 )
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
 from pydrake.multibody.tree import (
     FixedOffsetFrame,
     Joint,
@@ -36,8 +43,9 @@ from pydrake.multibody.tree import (
     PrismaticJoint,
     SpatialInertia,
 )
+from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from workbench.core.models import make_parser
+from workbench.core.models import DEFAULT_TIME_STEP, make_parser
 from workbench.devices.haptic_hand import kinematics as kin
 from workbench.devices.haptic_hand.model import haptic_hand_urdf, joint_names
 from workbench.devices.haptic_hand.params.hand import EXPERIMENT_POSE, HapticHandParams
@@ -45,9 +53,11 @@ from workbench.devices.haptic_hand.params.hand import EXPERIMENT_POSE, HapticHan
 __all__ = [
     "BOTTLE_STIFFNESS",
     "HAPTIC_HAND_URL",
+    "HapticHandDiagram",
     "HapticHandHandles",
     "add_bottle",
     "add_haptic_hand",
+    "build_haptic_hand_diagram",
     "only_pads_touch_the_bottle",
 ]
 
@@ -192,3 +202,39 @@ def only_pads_touch_the_bottle(
     scene_graph.collision_filter_manager().Apply(
         CollisionFilterDeclaration().ExcludeBetween(GeometrySet(links), GeometrySet(panels))
     )
+
+
+@dataclass(frozen=True)
+class HapticHandDiagram:
+    """The hand alone: the palm welded at the world origin, the motors unpowered (zero effort).
+
+    Attributes: diagram, plant, scene_graph, hand (HapticHandHandles), visualizer (or None).
+    """
+
+    diagram: Diagram
+    plant: MultibodyPlant
+    scene_graph: SceneGraph
+    hand: HapticHandHandles
+    visualizer: MeshcatVisualizer | None = None
+
+
+def build_haptic_hand_diagram(
+    params: HapticHandParams | None = None,
+    meshcat: Meshcat | None = None,
+    time_step: float = DEFAULT_TIME_STEP,
+) -> HapticHandDiagram:
+    """The hand of ``params`` in a SAP plant at ``time_step`` [s] (optionally in ``meshcat``).
+
+    The actuation input is left free: Drake applies zero effort, so the fingers settle under
+    gravity against their joint limits; the rigs connect the Dynamixel motors to it.
+    """
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder
+    )
+    hand = add_haptic_hand(plant, params)
+    plant.Finalize()
+    visualizer = (
+        None if meshcat is None else MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    )
+    return HapticHandDiagram(builder.Build(), plant, scene_graph, hand, visualizer)
