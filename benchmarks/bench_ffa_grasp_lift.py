@@ -1,8 +1,7 @@
 """Fabric hand grasp-and-lift (000 §Data Collection): one trial and the quick dataset sweep.
 
 "ffa-grasp-lift-trial": one trial of :mod:`workbench.devices.ffa_hand.rigs.grasp_lift` (object 6,
-the can,
-120 kPa: 0.3 s seat + 1.5 s hold + 1 s lift + 0.3 s hold, SAP at 1 ms, chambers at 1 kHz,
+the can, 120 kPa: 0.3 s seat + 1.5 s hold + 1 s lift + 0.3 s hold, SAP at 1 ms, chambers at 1 kHz,
 taxels and IMU at 100 Hz), target 5 s wall. "ffa-dataset-quick": the ``--quick`` dataset sweep
 (objects 5, 6, 19, 20 x 50/80/120 kPa x 1 trial = 12 trials on the local pool, fresh store,
 then the Parquet files), target 120 s. The full 300-trial sweep (target 15 min on 2 cores) is

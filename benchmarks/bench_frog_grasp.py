@@ -13,11 +13,11 @@ DURATION = 5.0  # [s] simulated: one 5 s closing at 2 pi rad/s (004 §II-B)
 
 
 def _setup(with_object: bool) -> Any:
-    from workbench.devices.frog.diagram import FrogConfig, build_frog_diagram
+    from workbench.devices.frog.diagram import FrogConfig, FrogFixture, build_frog_diagram
     from workbench.devices.frog.rigs.closing import DEFAULT_OBJECT
 
-    config = FrogConfig(grasp_object=DEFAULT_OBJECT if with_object else None)
-    return build_frog_diagram(config)
+    fixture = FrogFixture(DEFAULT_OBJECT) if with_object else None
+    return build_frog_diagram(FrogConfig(), fixture)
 
 
 def _run(frog: Any) -> None:

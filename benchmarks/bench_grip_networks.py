@@ -1,33 +1,16 @@
 """Grip-state networks of 000 (``ffa_hand.grip_networks``): inference and training.
 
-"grip-<kind>-inference-1-window" (kind lstm, siamese, triplet): one 50 x 20 taxel window (one
-query, plus the reference windows for siamese/triplet) through the network, batch 1, no
-gradients, one CPU thread, as the closed-loop estimator at 100 Hz would run it; reported per
-window (200 calls per repeat). Target 1 ms (issue 9).
-
-"grip-<kind>-inference-1-window-cached-references" (siamese, triplet): the same with the
-reference windows encoded once (``from_encodings``), as a live stream against a known reference
-trial can run it: one encoder pass per query window.
-
-"grip-<kind>-train-full-protocol" : training on a synthetic set of the full protocol's size
-as ``workbench run grip-state-networks`` trains it (000 §"Development of Grip State Estimation
-Networks"; windows of 50 samples at the analysis's stride :data:`TRAIN_STRIDE` = 2, ~125
-windows per trial of ~3 s at 100 Hz; the counts below are at stride 1, halved at stride 2):
-
-- lstm: first set 10 objects x 3 pressures x 4 trials + second set 10 x 3 x 1 = 150 trials,
-  37,500 windows;
-- siamese: query objects 1-8 (x 3 x 4) and 9-18 (x 3 x 1) = 126 trials, 31,500 query windows,
-  each paired with reference 19 and with reference 20: 63,000 pairs (2 encoder passes each);
-- triplet: the 31,500 query windows, each with one window of each reference (3 passes each).
-
-The timed run is ``TIMED_EPOCHS`` epochs of :func:`~workbench.devices.ffa_hand.grip_training.train`
-(Adam, batch 256, 20% tail validation evaluated every epoch, early stopping off) on a fraction
-of the set (all of it unless ``--quick``), and the reported time is scaled to the whole set and
-to ``DEFAULT_EPOCHS`` epochs, the default training (early stopping usually ends sooner). The
-time per example is constant in the number of examples (a fixed batch size), so the scaling is
-linear. Target 180 s per network on a 2-core machine (issue 9). Training uses 1 thread
-(deterministic and independent of the core count; a second thread does not pay off for 30-unit
-LSTMs and suffers badly on a loaded machine).
+"grip-<kind>-inference-1-window" (kind lstm, siamese, triplet): one 50 x 20 taxel window (plus
+the reference windows for siamese/triplet) through the network, batch 1, no gradients, one CPU
+thread, as the closed-loop estimator at 100 Hz runs it; per window (200 calls per repeat).
+Target 1 ms (issue 9). "grip-<kind>-inference-1-window-cached-references" (siamese, triplet):
+the same with the reference windows encoded once (``from_encodings``).
+"grip-<kind>-train-full-protocol": :func:`~workbench.devices.ffa_hand.grip_training.train` on a
+synthetic set of the full protocol's size (windows at the analysis's stride
+:data:`TRAIN_STRIDE` = 2) for ``TIMED_EPOCHS`` epochs on a fraction of the set (all of it unless
+``--quick``), the time scaled linearly to the whole set and to ``DEFAULT_EPOCHS`` epochs.
+Target 180 s per network on a 2-core machine (issue 9); 1 thread. The set's sizes per network:
+``urdf/ffa_hand/README.md``, "Networks benchmark".
 """
 
 from __future__ import annotations

@@ -54,8 +54,8 @@ def _hold(delta: Any) -> None:
     context = simulator.get_mutable_context()
     delta.set_initial_state(context, GRASP_Q)
     name = "equilibrium_preset" if delta.config.robot == "soft" else "desired_state"
-    delta.diagram.GetInputPort(name).FixValue(context, delta.command(GRASP_Q))
-    delta.diagram.GetInputPort("platform_force").FixValue(context, np.zeros(3))
+    delta.diagram.GetInputPort(f"softdelta.{name}").FixValue(context, delta.command(GRASP_Q))
+    delta.diagram.GetInputPort("softdelta.platform_force").FixValue(context, np.zeros(3))
     simulator.Initialize()
     simulator.AdvanceTo(SIM_TIME)
 

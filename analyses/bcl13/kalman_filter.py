@@ -1,22 +1,18 @@
 """BCL-13: raw vs Kalman-filtered joint angle and the smoothing/lag trade-off (002 §III-A, Fig. 8).
 
-Thin script: the study is ``workbench.devices.bcl13.rigs.filtering`` on a synthetic recording of the
-index-middle gesture (``workbench.devices.bcl13.rigs.leap_synthetic``, the run's seed), so the true
-angle is
-known; the filter is ``workbench.devices.bcl13.systems.kalman_filter`` (002 eqs. 1-4).
+Thin script: the study is ``workbench.devices.bcl13.rigs.filtering`` on a synthetic recording of
+the index-middle gesture (``workbench.devices.bcl13.rigs.leap_synthetic``, the run's seed), so
+the true angle is known; the filter is ``workbench.devices.bcl13.systems.kalman_filter`` (002
+eqs. 1-4); figures and tables in ``workbench.devices.bcl13.figures`` and ``.tables``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
-import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.bcl13 import figures, tables
 from workbench.devices.bcl13.rigs.filtering import FIG8_CHANNEL, filter_study, white_noise_gain
 from workbench.devices.bcl13.systems.kalman_filter import (
     PAPER_DT,
@@ -42,34 +38,13 @@ def run(run: Run) -> None:
         "kalman", {"dt_s": PAPER_DT, "sigma2": PAPER_SIGMA2, "R": PAPER_R, "channel": FIG8_CHANNEL}
     )
     deg = np.degrees
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [2, 1]})
-    ax.plot(study.time, deg(study.raw), ".", ms=2.5, color="tab:orange", label="tracked (raw)")
-    ax.plot(study.time, deg(study.filtered), color="tab:blue", lw=1.2, label="Kalman filtered")
-    ax.plot(study.time, deg(study.truth), "k--", lw=0.8, label="true angle (synthetic)")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{FIG8_CHANNEL} middle-finger PIP angle [deg]")
-    ax.legend(fontsize=8)
-    rows = pd.DataFrame(study.sweep, columns=["sigma2", "noise_rad", "lag_s", "rms_rad"])
-    ax2.plot(rows.lag_s * 1e3, deg(rows.noise_rad), "o-", color="tab:gray")
-    for r in rows.itertuples():
-        ax2.annotate(f"{r.sigma2:g}", (r.lag_s * 1e3, deg(r.noise_rad)), fontsize=7,
-                     xytext=(3, 3), textcoords="offset points")  # fmt: skip
-    paper = rows[rows.sigma2 == PAPER_SIGMA2]
-    ax2.plot(
-        paper.lag_s * 1e3, deg(paper.noise_rad), "o", color="tab:blue", label="paper's sigma^2"
-    )
-    ax2.axhline(deg(study.noise_raw), color="tab:orange", ls=":", label="raw")
-    ax2.set_xlabel("lag behind the true angle [ms]")
-    ax2.set_ylabel("RMS error while still [deg]")
-    ax2.set_title("sigma^2 sweep (R = 0.1)", fontsize=9)
-    ax2.legend(fontsize=7)
+    rows = tables.sigma2_sweep_table(study)
     run.figure(
-        fig,
+        figures.kalman_filter_figure(study, rows, PAPER_SIGMA2),
         "fig8_kalman_filter",
         "Raw vs filtered middle-finger PIP angle (002 Fig. 8) and the sigma^2 trade-off between "
         "smoothing (error while the finger is still) and lag.",
     )
-    plt.close(fig)
     table = rows.assign(noise_deg=deg(rows.noise_rad), rms_deg=deg(rows.rms_rad))
     run.table(table, "sigma2_sweep", "Noise, lag and RMS error per sigma^2 (R 0.1, dt 20 ms).")
     q = process_noise(PAPER_DT, PAPER_SIGMA2)
@@ -104,4 +79,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

@@ -2,20 +2,15 @@
 
 Thin script: the paper's protocol (each pose at each test point 20 times at h = 20 cm, successes
 counted) run on the synthetic tracker of ``workbench.devices.bcl13.rigs.leap_synthetic`` (its
-per-pose success
-model is a documented ASSUMPTION shaped by the paper's descriptions; the paper prints no rates).
+per-pose success model is a documented ASSUMPTION shaped by the paper's descriptions; the paper
+prints no rates); figures and tables in ``workbench.devices.bcl13.figures`` and ``.tables``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import pandas as pd
-
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.bcl13 import figures, tables
 from workbench.devices.bcl13.rigs.leap_synthetic import FIG7_GRID, tracking_success_rate
 
 NAME = "bcl13-tracking-success"
@@ -36,28 +31,14 @@ PANELS = (
 def run(run: Run) -> None:
     trials = 20  # the paper's protocol; cheap enough for --quick too
     positions = FIG7_GRID
-    rows = []
-    fig, axes = plt.subplots(1, 4, figsize=(14, 3.6), sharey=True)
-    for ax, (panel, pose, hand, palm) in zip(axes, PANELS, strict=True):
-        rate = tracking_success_rate(pose, hand, palm, positions, trials=trials, seed=run.seed)
-        for (x, y, _z), r in zip(positions, rate, strict=True):
-            rows.append({"panel": panel, "pose": pose, "hand": hand, "palm": palm,
-                         "x_m": x, "y_m": y, "success": r})  # fmt: skip
-        ax.scatter(positions[:, 0] * 100, positions[:, 1] * 100, s=40 + 900 * rate,
-                   c=rate, cmap="viridis", vmin=0, vmax=1, edgecolor="k")  # fmt: skip
-        for (x, y, _z), r in zip(positions, rate, strict=True):
-            ax.annotate(f"{100 * r:.0f}", (x * 100, y * 100), ha="center", va="center", fontsize=6,
-                        color="w" if r < 0.5 else "k")  # fmt: skip
-        ax.set_title(f"({panel}) {pose}, {hand} hand, palm {palm}", fontsize=8)
-        ax.set_xlabel("x [cm]")
-        ax.set_xlim(-28, 28)
-        ax.set_ylim(-16, 16)
-    axes[0].set_ylabel("y [cm]")
-    run.figure(fig, "fig7_tracking_success",
+    rates = [
+        tracking_success_rate(pose, hand, palm, positions, trials=trials, seed=run.seed)
+        for _panel, pose, hand, palm in PANELS
+    ]
+    table = tables.tracking_success_table(PANELS, rates, positions)
+    run.figure(figures.tracking_success_figure(table, PANELS), "fig7_tracking_success",
                f"Tracking success rate (circle size, % annotated) of the four poses of 002 Fig. 7 "
                f"at h = 20 cm, {trials} trials per point (synthetic tracker).")  # fmt: skip
-    plt.close(fig)
-    table = pd.DataFrame(rows)
     run.table(table, "tracking_success", "Success fraction per panel and test point.")
     best = table.groupby("panel").success.max()
     run.compare(
@@ -97,4 +78,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

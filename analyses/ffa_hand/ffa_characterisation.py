@@ -22,16 +22,13 @@ from __future__ import annotations
 
 import math
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
 from workbench.core.sweep import TrialSpec
+from workbench.devices.ffa_hand import figures
 from workbench.devices.ffa_hand.rigs.bending import PAPER_BENDING_ANGLE, bending_rig, drake_settle
 from workbench.devices.ffa_hand.rigs.finger_pull import (
     PAPER_MAX_FORCE,
@@ -128,22 +125,7 @@ def _bending(run: Run) -> None:
         run.metric(f"predicted bending angle at {p / 1e3:g} kPa [deg]", float(rig.model[i] / _DEG))
     run.metric("max |Drake - static model| bending angle [deg]", settle.max_angle_error / _DEG)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    fine = np.linspace(0.0, 120e3, 121)
-    fine_model = bending_rig(pressures=fine, samples=1, noise_deg=0.0).model
-    ax.plot(fine / 1e3, fine_model / _DEG, "k-", lw=1, label="model (calibrated on 0/75/120)")
-    ax.plot(rig.pressures / 1e3, settle.tip_angle / _DEG, "bs", mfc="none", label="Drake chain")
-    ax.errorbar(rig.pressures / 1e3 + 1.0, rig.mean / _DEG, yerr=rig.std / _DEG, fmt="o",
-                color="tab:blue", ms=4, capsize=3, label="virtual rig (3 samples)")  # fmt: skip
-    pm = np.array([p for p in PAPER_BENDING_ANGLE]) / 1e3
-    mv = np.array([v[0] for v in PAPER_BENDING_ANGLE.values()]) / _DEG
-    sv = np.array([v[1] for v in PAPER_BENDING_ANGLE.values()]) / _DEG
-    ax.errorbar(pm - 1.0, mv, yerr=np.nan_to_num(sv), fmt="D", color="tab:red", ms=5, capsize=3,
-                label="000 (printed)")  # fmt: skip
-    ax.set_xlabel("pressure [kPa]")
-    ax.set_ylabel("bending angle [deg]")
-    ax.legend(fontsize=7)
-    ax.set_title("Fig. 8A: FFA bending angle (30/60/90 kPa: predictions)", fontsize=9)
+    fig = figures.bending_figure(rig, settle)
     run.figure(fig, "fig8a_bending", "Bending angle vs pressure: model, Drake chain, virtual "
                "rig and the printed values; 30, 60 and 90 kPa are predictions (not "
                "printed).")  # fmt: skip
@@ -211,23 +193,7 @@ def _single_pull(run: Run) -> None:
         )
     )
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    ax1.plot(chamber / 1e3, peaks, "o-", label="model (peak force)")
-    if fit is not None:
-        grid = np.linspace(0.0, 120e3, 100)
-        ax1.plot(grid / 1e3, fit(grid), "k:", lw=1, label="best a(e^{bp} - 1)")
-    ax1.errorbar([120], [PAPER_MAX_FORCE[0]], yerr=[PAPER_MAX_FORCE[1]], fmt="D", color="tab:red",
-                 capsize=3, label="000 (120 kPa, calibrated)")  # fmt: skip
-    ax1.set_xlabel("chamber pressure [kPa]")
-    ax1.set_ylabel("maximum resistive grip force [N]")
-    ax1.legend(fontsize=7)
-    for r in res:
-        ax2.plot(1e3 * np.asarray(r["curve_extension_m"]), r["curve_force_N"], lw=0.8,
-                 label=f"{r['pressure_reference_Pa'] / 1e3:g} kPa")  # fmt: skip
-    ax2.set_xlabel("crosshead extension [mm]")
-    ax2.set_ylabel("load-cell force [N]")
-    ax2.legend(fontsize=7)
-    fig.suptitle("Fig. 8B: single-FFA pull test (50 mm cylinder, 8 mm/s)", fontsize=9)
+    fig = figures.single_pull_figure(chamber, peaks, fit, res)
     run.figure(fig, "fig8b_single_pull", "Single-FFA peak pull force vs chamber pressure with the "
                "best exponential fit, and the force-extension traces.")  # fmt: skip
 
@@ -333,20 +299,7 @@ def _hand_pull(run: Run) -> None:
             "same comparisons and verdicts."
         )
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for (grip, d), r in sorted(by_case.items()):
-        ax1.plot(1e3 * np.asarray(r["curve_extension_m"]), r["curve_force_N"], lw=0.8,
-                 label=f"{grip}, {d * 1e3:.0f} mm")  # fmt: skip
-    ax1.set_xlabel("crosshead extension [mm]")
-    ax1.set_ylabel("load-cell force [N]")
-    ax1.legend(fontsize=7)
-    x = np.arange(len(rows))
-    ax2.bar(x - 0.2, table.peak_force_N, 0.4, label="model")
-    ax2.bar(x + 0.2, table.paper_N, 0.4, yerr=table.paper_spread_N, capsize=3, label="000")
-    ax2.set_xticks(x, [f"{r['grip']}\n{r['diameter_mm']:.0f} mm" for r in rows], fontsize=7)
-    ax2.set_ylabel("maximum resistive grip force [N]")
-    ax2.legend(fontsize=7)
-    fig.suptitle("Fig. 8C-D: hand pull tests at 120 kPa (held-out predictions)", fontsize=9)
+    fig = figures.hand_pull_figure(by_case, table)
     run.figure(fig, "fig8cd_hand_pull", "Hand pull tests: force-extension traces and the peak "
                "force beside 000's values (Fig. 8C horizontal, 8D vertical).")  # fmt: skip
 
@@ -358,4 +311,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

@@ -2,8 +2,7 @@
 (000 §Data Collection Experiments, §Analysis of Grip State Estimation Networks, Fig. 7).
 
 Thin script: the trial is ``workbench.devices.ffa_hand.rigs.grasp_lift``, the specs, metadata and
-success
-table ``workbench.devices.ffa_hand.rigs.dataset``, the files
+success table ``workbench.devices.ffa_hand.rigs.dataset``, the files
 ``workbench.devices.ffa_hand.grip_dataset``. Full run: 20
 objects x 50/80/120 kPa x 5 seeded trials through the resumable sweep runner, written to
 ``ffa_dataset/`` in the run folder (load it with
@@ -16,22 +15,19 @@ paper reports, so their comparisons carry the role "calibrated" (consistency, no
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.ffa_hand import figures
 from workbench.devices.ffa_hand.grip_dataset import LABEL_NAMES
 from workbench.devices.ffa_hand.params.objects import FFA_OBJECTS
 from workbench.devices.ffa_hand.rigs.dataset import (
-    PRESSURES_KPA,
     QUICK_OBJECTS,
     TRIALS,
     dataset_specs,
+    pressures_lowest,
     success_table,
     write_grip_dataset,
 )
@@ -60,93 +56,11 @@ SOURCE_HIGH = (
 )
 
 
-def _bars(table: pd.DataFrame) -> plt.Figure:
-    objects = sorted(table.object.unique())
-    fig, ax = plt.subplots(figsize=(12, 3.6))
-    n = len(PRESSURES_KPA)
-    width = 0.8 / n
-    x = np.arange(len(objects))
-    for k, p in enumerate(PRESSURES_KPA):
-        rows = table[table.pressure_kpa == p].set_index("object").reindex(objects)
-        offset = (k - (n - 1) / 2) * width
-        ax.bar(x + offset, 100 * rows.success_rate, width=width, label=f"{p} kPa")
-    names = table.drop_duplicates("object").set_index("object").name.reindex(objects)
-    ax.set_xticks(x, [f"{o}\n{n.replace('_', ' ')}" for o, n in names.items()], fontsize=6)
-    ax.set_ylabel("grasp-and-lift success [%]")
-    ax.set_ylim(0, 105)
-    ax.legend(fontsize=7, ncol=3)
-    return fig
-
-
-def _traces(examples: list[tuple[str, dict]]) -> plt.Figure:
-    fig, axes = plt.subplots(3, len(examples), figsize=(6 * len(examples), 7), squeeze=False)
-    colors = {0: "#d9f0d3", 1: "#fee8c8", 2: "#fcbba1"}
-    for col, (title, res) in enumerate(examples):
-        t = np.asarray(res["time"])
-        labels = np.asarray(res["label"])
-        for ax in axes[:, col]:
-            for k in range(len(t) - 1):
-                if labels[k] != 0:
-                    ax.axvspan(t[k], t[k + 1], color=colors[int(labels[k])], lw=0)
-        v = np.asarray(res["taxel_voltage"])
-        for i in range(v.shape[1]):
-            axes[0, col].plot(t, v[:, i], lw=0.7)
-        axes[0, col].set_ylabel("taxel voltage [V]")
-        axes[0, col].set_title(title, fontsize=8)
-        a = np.asarray(res["imu_accel"])
-        for i, axis in enumerate("xyz"):
-            axes[1, col].plot(t, a[:, i], lw=0.8, label=f"A_{axis}")
-        axes[1, col].set_ylabel("IMU specific force [m/s^2]")
-        axes[1, col].legend(fontsize=6)
-        axes[2, col].plot(t, np.asarray(res["chamber_pressure"]) / 1e3, lw=0.8)
-        axes[2, col].set_ylabel("chamber pressure [kPa]")
-        axes[2, col].set_xlabel("time [s]")
-    return fig
-
-
-def run(run: Run) -> None:
-    objects = list(QUICK_OBJECTS) if run.quick else None
-    trials = 1 if run.quick else TRIALS
-    specs = dataset_specs(objects, trials=trials)
-    outcome = run.sweep("grasp_lift", grasp_lift_trial, specs)
-    records = outcome.records
-    dataset = write_grip_dataset(records, run.path / "ffa_dataset", run.seed)
-    run.metric("dataset", str(dataset))
-    run.metric("trials", len(records))
-    table = success_table(records)
-    run.table(
-        table,
-        "success",
-        "Per object and pressure: trials, successes, success rate, mean lift [m], largest tilt "
-        "[rad] and the fraction of samples per grip-state label.",
-    )
-    run.figure(_bars(table), "success_fig7",
-               "Grasp-and-lift success of each object at 50, 80 and 120 kPa (000 Fig. 7's "
-               "bars; the paper prints no values).")  # fmt: skip
-
-    per_object = table.groupby("object").success_rate.mean()
-    worst = table.groupby("object").success_rate.min()
-    pose4 = {o.number for o in FFA_OBJECTS if o.pose == 4}
-    exceptions = {5, 6, 20}
-    run.note(
-        "Pose-4 objects (" + ", ".join(str(n) for n in sorted(pose4)) + ") are taken from the "
-        "side in this model (workbench.devices.ffa_hand.rigs.grasp_lift, 'Deviation'): a lying "
-        "object's long "
-        "axis lies in the fingers' curl plane, so their outcomes measure that limitation and "
-        "they are left out of the verdicts below (their trials are in the dataset)."
-    )
-    general = [o for o in worst.index if o not in pose4 | exceptions]
-    if general:
-        run.compare(
-            quantity="objects (not pose 4, not 5/6/20) lifted in every trial at all pressures",
-            measured=100.0 * float((worst[general] == 1.0).mean()),
-            paper=50.0,
-            unit="%",
-            kind="at_least",
-            role="reproduced",
-            source=SOURCE_MOST,
-            note=f"'most' read as more than half; {len(general)} objects in this run",
-        )
+def _reference_claims(
+    run: Run, table: pd.DataFrame, per_object: pd.Series, pose4: set[int], exceptions: set[int]
+) -> None:
+    """The properties the stand-ins of 5, 6, 19 and 20 were chosen for (role "calibrated"):
+    19 among the best, 20 the worst at every pressure, 5, 6, 20 better at 120 than 50 kPa."""
     chosen = (
         "the stand-ins of objects 5, 6, 19 and 20 were chosen to have the properties the paper "
         "reports (workbench.devices.ffa_hand.params.objects), so agreement is consistency, not "
@@ -166,13 +80,7 @@ def run(run: Run) -> None:
             note="'one of the highest' read as within the best five; " + chosen,
         )
     if 20 in modelled.index:
-        lowest = 0
-        for p in PRESSURES_KPA:
-            rows = table[(table.pressure_kpa == p) & ~table.object.isin(pose4)]
-            mine = float(rows[rows.object == 20].success_rate.iloc[0])
-            others = rows[rows.object != 20].success_rate
-            # lowest: no other object below it, and strictly below the best
-            lowest += int(mine <= others.min() + 1e-12 and mine < others.max() - 1e-12)
+        lowest = pressures_lowest(table, 20, exclude=pose4)
         run.compare(
             quantity="pressures at which object 20 has the lowest success (and below the best)",
             measured=float(lowest),
@@ -200,6 +108,52 @@ def run(run: Run) -> None:
             note=chosen,
         )
 
+
+def run(run: Run) -> None:
+    objects = list(QUICK_OBJECTS) if run.quick else None
+    trials = 1 if run.quick else TRIALS
+    specs = dataset_specs(objects, trials=trials)
+    outcome = run.sweep("grasp_lift", grasp_lift_trial, specs)
+    records = outcome.records
+    dataset = write_grip_dataset(records, run.path / "ffa_dataset", run.seed)
+    run.metric("dataset", str(dataset))
+    run.metric("trials", len(records))
+    table = success_table(records)
+    run.table(
+        table,
+        "success",
+        "Per object and pressure: trials, successes, success rate, mean lift [m], largest tilt "
+        "[rad] and the fraction of samples per grip-state label.",
+    )
+    run.figure(figures.success_figure(table), "success_fig7",
+               "Grasp-and-lift success of each object at 50, 80 and 120 kPa (000 Fig. 7's "
+               "bars; the paper prints no values).")  # fmt: skip
+
+    per_object = table.groupby("object").success_rate.mean()
+    worst = table.groupby("object").success_rate.min()
+    pose4 = {o.number for o in FFA_OBJECTS if o.pose == 4}
+    exceptions = {5, 6, 20}
+    run.note(
+        "Pose-4 objects (" + ", ".join(str(n) for n in sorted(pose4)) + ") are taken from the "
+        "side in this model (workbench.devices.ffa_hand.rigs.grasp_lift, 'Deviation'): a lying "
+        "object's long "
+        "axis lies in the fingers' curl plane, so their outcomes measure that limitation and "
+        "they are left out of the verdicts below (their trials are in the dataset)."
+    )
+    general = [o for o in worst.index if o not in pose4 | exceptions]
+    if general:
+        run.compare(
+            quantity="objects (not pose 4, not 5/6/20) lifted in every trial at all pressures",
+            measured=100.0 * float((worst[general] == 1.0).mean()),
+            paper=50.0,
+            unit="%",
+            kind="at_least",
+            role="reproduced",
+            source=SOURCE_MOST,
+            note=f"'most' read as more than half; {len(general)} objects in this run",
+        )
+    _reference_claims(run, table, per_object, pose4, exceptions)
+
     labels = np.concatenate([np.asarray(r.result["label"]) for r in records])
     for k, name in enumerate(LABEL_NAMES):
         run.metric(f"label_fraction_{name}", float(np.mean(labels == k)))
@@ -213,7 +167,7 @@ def run(run: Run) -> None:
         for r in (ok[:1] + failed[:1])
     ]
     if examples:
-        run.figure(_traces(examples), "example_traces",
+        run.figure(figures.example_traces_figure(examples), "example_traces",
                    "Example trials: the 20 taxel voltages, the object's IMU and the chamber "
                    "pressures; shading marks samples labelled shifting (orange) and slipping "
                    "(red) by the 5 % rule.")  # fmt: skip
@@ -227,4 +181,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

@@ -1,23 +1,27 @@
 """FROG grasp modes on the digital twin (004 §II-C, §II-E, Fig. 4b): f_nc(p), hard vs soft.
 
 Thin script: the physics is in ``workbench.devices.frog.diagram`` and
-``workbench.devices.frog.rigs.closing``.
+``workbench.devices.frog.rigs.closing``, the figures and tables in
+``workbench.devices.frog.figures`` and ``workbench.devices.frog.tables``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.frog import figures, tables
 from workbench.devices.frog.diagram import FrogConfig
 from workbench.devices.frog.grasp_force import frog_grasp_force_bounds
 from workbench.devices.frog.params.flexure import FROG_FLEXURE_STIFFNESS_SCALE
-from workbench.devices.frog.rigs.closing import DEFAULT_OBJECT, measure_no_contact_table, run_grasp
+from workbench.devices.frog.rigs.closing import (
+    DEFAULT_OBJECT,
+    GraspRun,
+    NoContactTable,
+    measure_no_contact_table,
+    run_grasp,
+)
 
 NAME = "frog-grasp-modes"
 TITLE = "FROG digital twin: no-contact closing, hard and soft grasps"
@@ -112,65 +116,31 @@ def run(run: Run) -> None:
     run.metric("soft_final_tension_N", float(soft.tension[-1, 0]))
     run.metric("no_contact_max_proximal_angle_rad", table.max_joint_angle)
 
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
-    p_mm = 1e3 * table.position
-    ax.plot(
-        1e3 * table.raw_position,
-        table.raw_tension,
-        color="tab:green",
-        lw=0.8,
-        alpha=0.5,
-        label="no contact, raw",
-    )
-    ax.plot(p_mm, table.tension, color="tab:green", label="f_nc(p) table")
-    ax.plot(
-        p_mm,
-        table.tension + config.offset + config.epsilon,
-        "--",
-        color="tab:blue",
-        label="soft limit f_nc + c + eps",
-    )
-    ax.axhline(config.f_max, color="tab:red", ls=":", label="hard limit f_max")
-    ax.plot(
-        1e3 * hard.cable_position,
-        hard.tension[:, 0],
-        color="tab:orange",
-        label="hard grasp, 70 mm sphere",
-    )
-    ax.set_xlabel("cable position p [mm]")
-    ax.set_ylabel("tension (spool side) [N]")
-    ax.legend(fontsize=7)
+    _figures_and_tables(run, config, table, hard, soft)
+
+
+def _figures_and_tables(
+    run: Run, config: FrogConfig, table: NoContactTable, hard: GraspRun, soft: GraspRun
+) -> None:
+    """Tension against cable position (Fig. 4b), the grasps over time, the final forces."""
     run.figure(
-        fig,
+        figures.tension_vs_position_figure(
+            table, hard, config.offset, config.epsilon, config.f_max
+        ),
         "tension_vs_position",
         "Tension against cable position: the no-contact closing that defines f_nc(p) "
         "(004 Fig. 4b, green), the two grasp-mode limits and a hard grasp.",
     )
-
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.4), sharex=True)
-    for ax, grasp, label in ((axes[0], hard, "hard"), (axes[1], soft, "soft")):
-        ax.plot(grasp.time, grasp.distal_force.sum(axis=1), label="total distal contact force")
-        ax.plot(grasp.time, grasp.tension[:, 0], label="tension (spool side)")
-        ax.set_title(f"{label} grasp, 70 mm sphere", fontsize=9)
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("force [N]")
-        ax.legend(fontsize=7)
-    run.figure(fig, "grasp_time_series", "Hard and soft grasps of the 70 mm sphere over time.")
-
-    rows = []
-    for grasp in (hard, soft):
-        for i, force in enumerate(grasp.distal_force[-1]):
-            rows.append(
-                {
-                    "mode": grasp.mode,
-                    "finger": i,
-                    "distal_contact_force_N": force,
-                    "proximal_angle_rad": grasp.joint_angles[-1, 2 * i],
-                    "distal_angle_rad": grasp.joint_angles[-1, 2 * i + 1],
-                    "tension_N": grasp.tension[-1, 0],
-                }
-            )
-    run.table(pd.DataFrame(rows), "final_contact_forces", "Per-finger forces at the end.")
+    run.figure(
+        figures.grasp_time_series_figure(hard, soft),
+        "grasp_time_series",
+        "Hard and soft grasps of the 70 mm sphere over time.",
+    )
+    run.table(
+        tables.final_contact_table((hard, soft)),
+        "final_contact_forces",
+        "Per-finger forces at the end.",
+    )
     run.table(
         pd.DataFrame({"cable_position_m": table.position, "f_nc_N": table.tension}),
         "f_nc_table",

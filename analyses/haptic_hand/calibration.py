@@ -1,22 +1,17 @@
 """Haptic hand: FlexiForce calibration from weights (003 Fig. 4) and the motor network (Fig. 6, 7).
 
 Thin script: the rigs are ``workbench.devices.haptic_hand.rigs.calibration``, the network
-``workbench.devices.haptic_hand.motor_model``.
+``workbench.devices.haptic_hand.motor_model``; figures and tables in
+``workbench.devices.haptic_hand.figures`` and ``.tables``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
-import pandas as pd
-
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.haptic_hand import figures, tables
 from workbench.devices.haptic_hand.motor_model import fit_motor_model
-from workbench.devices.haptic_hand.params.sensors import FlexiForceParams, voltage_from_force
+from workbench.devices.haptic_hand.params.sensors import FlexiForceParams
 from workbench.devices.haptic_hand.rigs.calibration import (
     LEVER_LENGTH,
     lever_calibration,
@@ -43,22 +38,9 @@ def run(run: Run) -> None:
 
     # Fig. 4: weights on the pad -> mean voltage -> quadratic fit
     cal = weight_calibration(seed=seed)
-    f = np.linspace(0.0, 18.0, 200)
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    ax.plot(cal.force[cal.used], cal.voltage[cal.used], "gD", label="weights (simulated)")
-    ax.plot(cal.force[~cal.used], cal.voltage[~cal.used], "kx", label="in the 2 N dead zone")
-    ax.plot(f, np.polyval(cal.coefficients, f), "r-", label="fitted eq. 4")
-    ax.plot(f, [voltage_from_force(x) for x in f], "k:", lw=1, label="model (paper's eq. 4)")
-    ax.set_xlabel("force [N]")
-    ax.set_ylabel("voltage [V]")
-    ax.legend(fontsize=8)
-    run.figure(fig, "fig4_calibration", "Voltage-force calibration (003 Fig. 4) on the model.")
-    plt.close(fig)
-    run.table(
-        pd.DataFrame({"force_N": cal.force, "voltage_V": cal.voltage, "fitted": cal.used}),
-        "fig4_points",
-        "Calibration points.",
-    )
+    run.figure(figures.calibration_figure(cal), "fig4_calibration",
+               "Voltage-force calibration (003 Fig. 4) on the model.")  # fmt: skip
+    run.table(tables.calibration_points_table(cal), "fig4_points", "Calibration points.")
     for name, value, paper in zip("abc", cal.coefficients, PAPER_COEFFICIENTS, strict=True):
         run.compare(
             quantity=f"eq. 4 coefficient {name} fitted to simulated weights",
@@ -76,29 +58,10 @@ def run(run: Run) -> None:
     # Fig. 6: lever rig; Fig. 7: network
     data = lever_calibration(steps, seed=seed)
     model = fit_motor_model(data.torque_measured, data.current, seed=seed, max_epochs=epochs)
-    fig, ax1 = plt.subplots(figsize=(8, 3.5))
-    ax1.plot(data.time, data.torque_measured, ".", ms=1.5, color="tab:blue", label="torque F L")
-    ax1.set_xlabel("time [s]")
-    ax1.set_ylabel("torque [N m]", color="tab:blue")
-    ax2 = ax1.twinx()
-    ax2.plot(data.time, data.current, "-", lw=0.8, color="tab:orange", label="current")
-    ax2.set_ylabel("current [A]", color="tab:orange")
-    run.figure(fig, "fig6_lever_data", "Step-current excitation on the lever rig (003 Fig. 6).")
-    plt.close(fig)
-    test = model.test_index
-    order = np.argsort(data.time[test])
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    t_test = data.time[test][order]
-    ax.plot(t_test, data.current[test][order], "-", color="tab:blue", lw=1, label="true current")
-    predicted = model.current(data.torque_measured[test][order])
-    ax.plot(t_test, predicted, "-", color="tab:orange", lw=0.8, label="network")
-    linear = model.linear_current(data.torque_measured[test][order])
-    ax.plot(t_test, linear, ":", color="k", lw=0.8, label="tau = K I")
-    ax.set_xlabel("time [s] (test samples)")
-    ax.set_ylabel("current [A]")
-    ax.legend(fontsize=8)
-    run.figure(fig, "fig7_network", "Network prediction on the 15 % test split (003 Fig. 7).")
-    plt.close(fig)
+    run.figure(figures.lever_data_figure(data), "fig6_lever_data",
+               "Step-current excitation on the lever rig (003 Fig. 6).")  # fmt: skip
+    run.figure(figures.network_figure(data, model), "fig7_network",
+               "Network prediction on the 15 % test split (003 Fig. 7).")  # fmt: skip
     run.metric("network test RMSE [A]", model.test_rmse)
     run.metric("linear tau = K I test RMSE [A]", model.linear_test_rmse)
     run.metric("linear K [N m/A]", model.linear_gain)
@@ -125,4 +88,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

@@ -1,25 +1,18 @@
 """Haptic hand: fingertip force tracking on a compliant bottle (003 §IV, Fig. 8-10).
 
 Thin script: the loop is ``workbench.devices.haptic_hand.rigs.force_tracking``; the network is
-trained on
-the lever rig of ``workbench.devices.haptic_hand.rigs.calibration`` (003 §III-B) with the run's
-seed.
+trained on the lever rig of ``workbench.devices.haptic_hand.rigs.calibration`` (003 §III-B) with
+the run's seed; figures and tables in ``workbench.devices.haptic_hand.figures`` and ``.tables``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
-import pandas as pd
-
 from workbench.core.analyses import main
 from workbench.core.runs import Run
+from workbench.devices.haptic_hand import figures, tables
 from workbench.devices.haptic_hand.motor_model import fit_motor_model
 from workbench.devices.haptic_hand.rigs.calibration import lever_calibration
-from workbench.devices.haptic_hand.rigs.force_tracking import STEP_TIME, run_force_tracking
+from workbench.devices.haptic_hand.rigs.force_tracking import run_force_tracking
 from workbench.devices.haptic_hand.systems.force_pid import PAPER_GAINS
 
 NAME = "haptic-hand-force-tracking"
@@ -42,42 +35,17 @@ def run(run: Run) -> None:
         "force_tracking",
         {"references_N": REFERENCES, "duration_s": duration, "gains_A_per_N": PAPER_GAINS},
     )
-    rows = []
+    results = []
     for figure_no, reference in zip((9, 10), REFERENCES, strict=True):
         with_net = run_force_tracking(reference, model, duration=duration, seed=run.seed)
         without = run_force_tracking(reference, None, duration=duration, seed=run.seed)
-        fig, axes = plt.subplots(1, 2, figsize=(11, 3.6), sharey=True)
-        panels = ((axes[0], with_net, "network + PID"), (axes[1], without, "PID only"))
-        for ax, result, label in panels:
-            ax.plot(result.time, result.measured[:, 0], color="tab:orange", lw=0.8,
-                    label="sensor reading (finger 0)")  # fmt: skip
-            ax.plot(result.time, result.force[:, 0], color="tab:blue", lw=1.2,
-                    label="true pad force (finger 0)")  # fmt: skip
-            ref = np.where(result.time >= STEP_TIME, reference, 0.0)
-            ax.plot(result.time, ref, "k--", lw=1, label="desired force")
-            ax.set_title(f"{label}", fontsize=9)
-            ax.set_xlabel("time [s]")
-        axes[0].set_ylabel("force [N]")
-        axes[0].legend(fontsize=7)
         run.figure(
-            fig,
+            figures.force_tracking_figure(with_net, without, reference),
             f"fig{figure_no}_tracking_{reference:g}N",
             f"Force tracking of {reference:g} N (003 Fig. {figure_no}): with the network "
             "feedforward (left) and with the PID alone (right).",
         )
-        plt.close(fig)
-        for result in (with_net, without):
-            rows.append(
-                {
-                    "reference_N": reference,
-                    "network": result.with_network,
-                    "rise_time_s": result.rise_time,
-                    "steady_state_error_N": result.steady_state_error,
-                    "rms_error_N": result.rms_error,
-                    "sensor_rms_error_N": result.measured_rms_error,
-                    "real_time_factor": duration / result.wall_time,
-                }
-            )
+        results += [with_net, without]
         run.compare(
             quantity=f"{reference:g} N: rise time (10-90 %) with the network",
             measured=with_net.rise_time,
@@ -103,7 +71,7 @@ def run(run: Run) -> None:
             kind="reference",
             source=f"003 §IV Fig. {figure_no}",
         )
-    table = pd.DataFrame(rows)
+    table = tables.force_tracking_table(results, duration)
     run.table(table, "force_tracking", "Rise time, steady-state and RMS errors, RTF.")
     no_net = table[~table.network]
     run.note(
@@ -115,4 +83,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

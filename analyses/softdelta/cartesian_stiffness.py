@@ -1,31 +1,21 @@
 """SoftDelta Cartesian stiffness maps, soft and stiff presets, and the inverse preset design
 (001 §III-B eqs. 1-4, §IV-B grid).
 
-Thin script: the physics is in ``workbench.devices.softdelta.stiffness``.
+Thin script: the physics is in ``workbench.devices.softdelta.stiffness`` and
+``workbench.devices.softdelta.grasp_stiffness``, the figure in ``...softdelta.figures``.
 """
 
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
-import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
-from workbench.devices.softdelta import kinematics as kin
+from workbench.devices.softdelta.figures import plot_stiffness_maps
+from workbench.devices.softdelta.grasp_stiffness import preset_stiffness_maps
 from workbench.devices.softdelta.params.delta import GRASP_Q
 from workbench.devices.softdelta.params.qbmove import QbMoveParams, stiffness_at_rest
-from workbench.devices.softdelta.stiffness import (
-    PAYLOAD_MASS,
-    design_presets,
-    grid_displacements,
-    loaded_joint_torque,
-    loaded_vsa_stiffness,
-    stiffness_map,
-)
+from workbench.devices.softdelta.stiffness import PAYLOAD_MASS, design_presets
 
 NAME = "softdelta-cartesian-stiffness"
 TITLE = "SoftDelta: Cartesian stiffness over the 9 x 9 grid, soft and stiff presets"
@@ -40,76 +30,21 @@ DESIGN_MIN_STIFFNESS = 100.0
 DESIGN_MAX_STIFFNESS = 1e5
 
 
-def _horizontal_eigenvalues(k: np.ndarray) -> np.ndarray:
-    """(N, 2) [N/m] eigenvalues of the symmetric x-y block of K_C (the grid plane)."""
-    block = 0.5 * (k[:, :2, :2] + np.swapaxes(k[:, :2, :2], 1, 2))
-    return np.linalg.eigvalsh(block)
-
-
 def run(run: Run) -> None:
     vp = QbMoveParams()
-    q0 = np.full(3, GRASP_Q)
-    p0 = kin.forward(q0)
-    grid = grid_displacements()
-    positions = p0 + grid
-    q_grid = kin.inverse(positions)
-    tau = loaded_joint_torque(q_grid, mass=PAYLOAD_MASS)
     run.record_params(
         "stiffness_maps",
         {"presets_rad": PRESETS, "payload_kg": PAYLOAD_MASS, "grasp_q_rad": GRASP_Q},
     )
-    rows, maps = [], {}
-    for name, preset in PRESETS.items():
-        sigma = loaded_vsa_stiffness(np.full_like(tau, preset), tau, vp)
-        smap = stiffness_map(positions, sigma, tau, mass=PAYLOAD_MASS)
-        maps[name] = (smap, sigma)
-        eig_xy = _horizontal_eigenvalues(np.asarray(smap.K))
-        for n in range(len(grid)):
-            k = smap.K[n]
-            rows.append(
-                {
-                    "preset": name,
-                    "preset_rad": preset,
-                    "dx_mm": grid[n, 0] * 1e3,
-                    "dy_mm": grid[n, 1] * 1e3,
-                    "sigma_1_Nm_per_rad": sigma[n, 0],
-                    "Kxx_N_per_m": k[0, 0],
-                    "Kyy_N_per_m": k[1, 1],
-                    "Kzz_N_per_m": k[2, 2],
-                    "Kxy_N_per_m": k[0, 1],
-                    "lambda_xy_min_N_per_m": eig_xy[n, 0],
-                    "lambda_xy_max_N_per_m": eig_xy[n, 1],
-                    "geometric_share": float(np.linalg.norm(smap.geometric[n]) / np.linalg.norm(k)),
-                }
-            )
-    table = pd.DataFrame(rows)
-    run.table(table, "stiffness_maps", "K_C over the 9 x 9 grid (10 mm) at the grasp pose.")
-
-    fig, axes = plt.subplots(2, 3, figsize=(12, 7.5), constrained_layout=True)
-    extent = [-45, 45, -45, 45]
-    for row, name in enumerate(PRESETS):
-        sub = table[table.preset == name]
-        fields = [
-            ("lambda_xy_min_N_per_m", "min horizontal eigenvalue"),
-            ("lambda_xy_max_N_per_m", "max horizontal eigenvalue"),
-            ("Kzz_N_per_m", "K_zz"),
-        ]
-        for col, (field, label) in enumerate(fields):
-            ax = axes[row, col]
-            img = ax.imshow(
-                sub[field].to_numpy().reshape(9, 9), origin="lower", extent=extent, cmap="viridis"
-            )
-            ax.set_title(f"{name} (p = {PRESETS[name]:g} rad): {label}", fontsize=9)
-            ax.set_xlabel("dx [mm]")
-            ax.set_ylabel("dy [mm]")
-            fig.colorbar(img, ax=ax, label="N/m")
+    study = preset_stiffness_maps(PRESETS, vp)
+    grid, p0, maps = study.grid, study.p0, study.maps
+    run.table(study.table, "stiffness_maps", "K_C over the 9 x 9 grid (10 mm) at the grasp pose.")
     run.figure(
-        fig,
+        plot_stiffness_maps(study.table, PRESETS),
         "stiffness_maps",
         "K_C (001 eq. 4, load term included) over the grid: horizontal eigenvalues and K_zz, "
         "soft preset (top) and stiff preset (bottom); payload 0.78 kg.",
     )
-    plt.close(fig)
 
     centre = len(grid) // 2
     for name in PRESETS:
@@ -159,4 +94,4 @@ def run(run: Run) -> None:
 
 
 if __name__ == "__main__":
-    main(NAME)
+    raise SystemExit(main(NAME))

@@ -1,7 +1,8 @@
 """SoftDelta joint tracking: ILC convergence (001 §III-C eq. 5) against IK + PID (001 §V).
 
 Thin script: the physics is in ``workbench.devices.softdelta.joint_step_id``,
-``workbench.devices.softdelta.ilc`` and ``workbench.devices.softdelta.rigs.tracking``.
+``workbench.devices.softdelta.ilc`` and ``workbench.devices.softdelta.rigs.tracking``, the
+figures in ``workbench.devices.softdelta.figures``.
 """
 
 from __future__ import annotations
@@ -9,18 +10,25 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
 import pandas as pd
 
 from workbench.core.analyses import main
 from workbench.core.runs import Run
 from workbench.devices.softdelta.diagram import SoftDeltaConfig
+from workbench.devices.softdelta.figures import (
+    plot_ilc_convergence,
+    plot_step_identification,
+    plot_tracking,
+)
 from workbench.devices.softdelta.joint_step_id import identify_joint_model
-from workbench.devices.softdelta.rigs.tracking import PID_KD, PID_KI, PID_KP, run_ilc, run_pid
+from workbench.devices.softdelta.rigs.tracking import (
+    PID_KD,
+    PID_KI,
+    PID_KP,
+    run_ilc,
+    run_pid,
+    tracking_table,
+)
 
 NAME = "softdelta-ilc"
 TITLE = "SoftDelta joint tracking: ILC convergence vs IK + low-gain PID"
@@ -108,65 +116,25 @@ def run(run: Run) -> None:
         f"{ilc.design.rho:.3f})."
     )
 
-    it = np.arange(iterations + 1)
-    fig, ax = plt.subplots(figsize=(6.0, 3.6))
-    ax.semilogy(it, 1e3 * ilc.rms, "o-", label="ILC RMS")
-    ax.semilogy(it, 1e3 * ilc.max_error, "s--", label="ILC max |e|")
-    ax.axhline(1e3 * pid.rms, color="tab:red", ls=":", label="IK + PID RMS")
-    ax.set_xlabel("ILC iteration t")
-    ax.set_ylabel("joint tracking error [mrad]")
-    ax.legend(fontsize=8)
     run.figure(
-        fig,
+        plot_ilc_convergence(ilc, pid),
         "ilc_convergence",
         "Tracking error per ILC iteration (001 eq. 5) on the 3 s min-jerk cycle, log scale; "
         "IK feedforward + PID for comparison (001 §V).",
     )
-
-    fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.2), sharex=True)
-    t = ilc.first.time
-    axes[0].plot(t, np.degrees(ilc.first.q_ref[:, 0]), "k", lw=2, label="reference q^")
-    for trial, label in (
-        (ilc.first, "ILC iteration 0"),
-        (ilc.last, f"ILC iteration {iterations}"),
-        (pid.trial, "IK + PID"),
-    ):
-        axes[0].plot(t, np.degrees(trial.q[:, 0]), lw=1, label=label)
-        axes[1].plot(t, np.degrees(trial.error[:, 0]), lw=1, label=label)
-    axes[0].set_ylabel("joint 1 angle [deg]")
-    axes[1].set_ylabel("error q^ - q [deg]")
-    axes[1].set_xlabel("time [s]")
-    axes[0].legend(fontsize=7)
-    run.figure(fig, "tracking", "Joint 1 reference and response: ILC first/last, IK + PID.")
-
-    fig, ax = plt.subplots(figsize=(6.0, 3.4))
-    ax.plot(rec.time, 1e3 * (rec.q - rec.q_op), label="plant (leg 1)")
-    ax.plot(rec.time, 1e3 * model.step_response(rec.time, rec.du), "--", label="identified model")
-    ax.set_xlabel("time since step [s]")
-    ax.set_ylabel("q - q_op [mrad]")
-    ax.legend(fontsize=8)
-    run.figure(fig, "step_identification", "Step response used to identify the joint model.")
-
-    rows = [
-        {
-            "iteration": int(i),
-            "rms_rad": float(ilc.rms[i]),
-            "max_error_rad": float(ilc.max_error[i]),
-            "positioning_error_mean_mm": 1e3 * float(ilc.positioning_error_mean[i]),
-        }
-        for i in it
-    ]
-    rows.append(
-        {
-            "iteration": -1,
-            "rms_rad": pid.rms,
-            "max_error_rad": pid.max_error,
-            "positioning_error_mean_mm": 1e3 * pid.positioning_error_mean,
-        }
+    run.figure(
+        plot_tracking(ilc, pid),
+        "tracking",
+        "Joint 1 reference and response: ILC first/last, IK + PID.",
     )
-    run.table(pd.DataFrame(rows), "ilc_iterations", "Per ILC iteration; iteration -1 is PID.")
+    run.figure(
+        plot_step_identification(model, rec),
+        "step_identification",
+        "Step response used to identify the joint model.",
+    )
+    run.table(tracking_table(ilc, pid), "ilc_iterations", "Per ILC iteration; iteration -1 is PID.")
     run.table(
-        pd.DataFrame([{k: v for k, v in dataclasses.asdict(model).items()}]),
+        pd.DataFrame([dataclasses.asdict(model)]),
         "joint_model",
         "Identified decoupled joint model (rad, s).",
     )

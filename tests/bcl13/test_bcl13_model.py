@@ -117,10 +117,16 @@ def test_helpers_reject_wrong_shapes(bad) -> None:
 
 
 def test_params_validation_names_field_joint_and_range() -> None:
-    with pytest.raises(ValueError, match=r"stiffness\[B-5\] = -1.*N m/rad.*outside"):
+    # entry 4 of a B-order tuple is joint B-5
+    with pytest.raises(ValueError, match=r"BCL13Params.stiffness\[4\] = -1.0 N m/rad is outside"):
         dataclasses.replace(P, stiffness=(*P.stiffness[:4], -1.0, *P.stiffness[5:]))
-    with pytest.raises(ValueError, match=r"link_length = .*tuple of 13"):
+    with pytest.raises(ValueError, match=r"link_length = .* has 12 values; expected 13 values"):
         dataclasses.replace(P, link_length=P.link_length[:12])
+    with pytest.raises(ValueError, match=r"link_length = \[.*\] must be a tuple of 13 .* list"):
+        dataclasses.replace(P, link_length=list(P.link_length))
+    b2 = {name: (getattr(P, name)[0], 0.5, *getattr(P, name)[2:]) for name in ("lower", "upper")}
+    with pytest.raises(ValueError, match=r"joint B-2 lower = 0.5 rad must be below upper = 0.5"):
+        dataclasses.replace(P, **b2, rest_angle=(0.0, 0.5, *P.rest_angle[2:]))
     with pytest.raises(ValueError, match=r"B-1 rest_angle = 1.5 rad must lie in its range"):
         dataclasses.replace(P, rest_angle=(1.5, *P.rest_angle[1:]))
     with pytest.raises(ValueError, match=r"max_pressure = -1.*Pa"):

@@ -17,7 +17,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from workbench.devices.bcl13.diagram import BCL13Config, saturation_limit
+from workbench.devices.bcl13.diagram import (
+    PALM_GAP,
+    PORTS,
+    BCL13Config,
+    BCL13Handover,
+    build_bcl13_diagram,
+    saturation_limit,
+)
 from workbench.devices.bcl13.params.hand import BCL13Params, joint_labels
 from workbench.devices.bcl13.params.hand_kinematics import LEAP_DOFS, leap_index
 from workbench.devices.bcl13.rigs.teleop import run_teleoperation
@@ -25,6 +32,7 @@ from workbench.devices.bcl13.systems.handover_spring import HandoverSpring
 from workbench.devices.bcl13.systems.joint_pressure_reference import JointPressureReference
 from workbench.devices.bcl13.systems.sampled_playback import SampledPlayback
 from workbench.devices.bcl13.systems.supervisor import FIST, STOPPED, TRACKING, WAITING
+from workbench.physics.objects import ObjectSpec
 from workbench.physics.pneumatics import PneumaticSupply
 
 P = BCL13Params()
@@ -202,15 +210,67 @@ def test_same_inputs_same_run() -> None:
 @pytest.mark.parametrize(
     ("change", "match"),
     [
-        ({"time_step": 0.02}, r"time_step = 0.02 s must be in \(0, 0.005\]"),
-        ({"release_time": -1.0}, r"release_time = -1.0 s must be finite and >= 0"),
+        ({"time_step": 0.02}, r"BCL13Config.time_step = 0.02 s is outside .* \(0, 0.005\] s"),
+        ({"time_step": 0.0}, r"BCL13Config.time_step = 0.0 s is outside .* \(0, 0.005\] s"),
         ({"supply": PneumaticSupply(supply_pressure=100e3)}, r"must exceed the joints'"),
-        ({"log_period": 0.0}, r"log_period = 0.0 s must be > 0"),
+        ({"log_period": 0.0}, r"BCL13Config.log_period = 0.0 s is outside .* \(0, inf\] s"),
+        ({"kalman": (0.02, 0.0, 0.1)}, r"BCL13Config.kalman\[1\] = 0.0 .* is outside \(0, inf\]"),
+        ({"seed": -1}, r"BCL13Config.seed = -1 is outside"),
     ],
 )
 def test_config_rejects_bad_values(change: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         dataclasses.replace(BCL13Config(), **change)
+
+
+@pytest.mark.parametrize(
+    ("change", "match"),
+    [
+        ({"release_time": -1.0}, r"BCL13Handover.release_time = -1.0 s is outside .* \[0, inf\]"),
+        ({"release_time": math.nan}, r"BCL13Handover.release_time = nan s is outside"),
+        ({"approach_times": (2.0, 1.0)}, r"approach_times = \(2.0, 1.0\) s must satisfy t0 < t1"),
+        (
+            {"approach_times": (1.0, 3.0), "release_time": 2.0},
+            r"t1 <= release_time = 2.0 s",
+        ),
+        ({"approach_times": (-1.0, 1.0)}, r"BCL13Handover.approach_times\[0\] = -1.0 s is outside"),
+        ({"object_gap": -1e-3}, r"BCL13Handover.object_gap = -0.001 m is outside"),
+        (
+            {"grasp_object": ObjectSpec("wedge", "prism", (0.05, 0.1), 0.1, 0.5)},
+            r"a prism is not supported in the BCL-13 scene",
+        ),
+    ],
+)
+def test_handover_rejects_bad_values(change: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        BCL13Handover(**change)
+
+
+def test_handover_defaults_and_a_valid_approach() -> None:
+    h = BCL13Handover()
+    assert h.grasp_object.name == "mango" and h.release_time is None and h.approach_times is None
+    assert h.object_gap == PALM_GAP == 0.002
+    ok = BCL13Handover(release_time=3.0, approach_times=(1.0, 3.0))  # t1 = release is allowed
+    assert ok.approach_times == (1.0, 3.0)
+    assert BCL13Handover(approach_times=(1.0, 2.0)).release_time is None  # never let go
+
+
+def test_exported_ports_are_namespaced_and_carry_the_signals() -> None:
+    """PORTS: the hand's signals under ``bcl13.``; each exported port equals its logger's source
+    at t = 0 (joint state: the straight hand at rest; chambers at 0 Pa gauge)."""
+    stream = _stream((FLAT, 0.5, 1))
+    built = build_bcl13_diagram(stream, None, BCL13Handover(release_time=0.2))
+    names = {built.diagram.get_output_port(i).get_name()
+             for i in range(built.diagram.num_output_ports())}  # fmt: skip
+    assert names == set(PORTS)
+    assert all(n.startswith("bcl13.") for n in PORTS if n not in ("plant_state", "contact_results"))
+    context = built.diagram.CreateDefaultContext()
+    np.testing.assert_array_equal(built.port("bcl13.joint_state").Eval(context), np.zeros(26))
+    np.testing.assert_array_equal(built.port("bcl13.chamber_pressure").Eval(context), np.zeros(13))
+    np.testing.assert_array_equal(built.port("bcl13.mode").Eval(context), [WAITING])
+    plant_state = built.port("plant_state").Eval(context)
+    assert plant_state.size == 2 * 13 + 7 + 6  # the hand and the free object
+    assert built.handover is not None and "handover" in built.systems
 
 
 def test_run_rejects_a_bad_duration() -> None:

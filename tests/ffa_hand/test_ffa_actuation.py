@@ -10,6 +10,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from workbench.devices.ffa_hand.finger_diagram import (
+    FINGER_PORTS,
     FFAFingerConfig,
     build_ffa_finger_diagram,
     overshoot_bound,
@@ -218,3 +219,14 @@ def test_time_step_convergence_of_the_explicit_backing_torque() -> None:
     # sampling of the chamber-plant coupling, not the backing term, dominates it
     assert np.max(np.abs(a - b)) < 1.0 * DEG
     assert abs(a[-1] - b[-1]) < 0.01 * DEG
+
+
+def test_exported_ports_are_the_logged_signals(staircase) -> None:
+    """The finger diagram exports its logged signals as ``ffa_hand.<logger name>``; at the end
+    of the staircase the exported tip angle is the plant's summed joint angle."""
+    _, d, ctx, _, _ = staircase
+    names = [d.diagram.get_output_port(i).get_name() for i in range(d.diagram.num_output_ports())]
+    assert tuple(names) == FINGER_PORTS
+    assert {f"ffa_hand.{k}" for k in d.loggers} == set(FINGER_PORTS) - {"plant_state"}
+    q = d.plant.GetPositions(d.plant.GetMyContextFromRoot(ctx))
+    assert float(d.port("ffa_hand.tip_angle").Eval(ctx)[0]) == pytest.approx(q.sum(), abs=1e-12)

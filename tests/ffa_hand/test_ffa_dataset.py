@@ -128,3 +128,18 @@ def test_success_table_counts() -> None:
     assert (row.trials, row.successes, row.success_rate) == (2, 1, 0.5)
     assert row.stable == pytest.approx(0.75) and row.slipping == pytest.approx(0.25)
     assert table[table.object == 20].iloc[0]["name"] == "glass_bottle"
+
+
+def test_pressures_lowest_counts_strictly_lowest_pressures() -> None:
+    """Hand-made success table: object 20 is alone at the bottom at 50 kPa, tied at the bottom
+    (but below the best) at 80 kPa, and everyone is equal at 120 kPa (not "lowest")."""
+    import pandas as pd
+
+    from workbench.devices.ffa_hand.rigs.dataset import pressures_lowest
+
+    rows = [(1, 50, 1.0), (2, 50, 0.4), (20, 50, 0.2), (3, 50, 0.0)]
+    rows += [(1, 80, 1.0), (2, 80, 0.2), (20, 80, 0.2)]
+    rows += [(1, 120, 1.0), (2, 120, 1.0), (20, 120, 1.0)]
+    table = pd.DataFrame(rows, columns=["object", "pressure_kpa", "success_rate"])
+    assert pressures_lowest(table, 20, exclude={3}) == 2  # 50 (3 left out) and 80 kPa
+    assert pressures_lowest(table, 20) == 1  # object 3 is lower at 50 kPa

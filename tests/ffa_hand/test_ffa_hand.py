@@ -20,8 +20,10 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from workbench.devices.ffa_hand.diagram import (
+    PORTS,
     FFAHandConfig,
     add_ffa_hand,
+    build_ffa_hand_diagram,
     pad_frames,
     taxel_segments,
     wire_ffa_hand,
@@ -371,3 +373,31 @@ def test_object_spec_is_required_shape() -> None:
     cfg = GraspLiftConfig(obj=spec, pose=4)
     _, X_WO = placement(cfg)
     assert X_WO.translation()[2] == pytest.approx(0.01 + cfg.drop_gap)
+
+
+def test_exported_ports_are_namespaced_and_read_the_handles() -> None:
+    """The hand diagram exports its signals as ``ffa_hand.<name>``: after 0.3 s of inflation
+    every exported port reads what the subsystem port it exports reads."""
+    hand = build_ffa_hand_diagram(FFAHandConfig(supply_pressure=80e3))
+    names = [
+        hand.diagram.get_output_port(i).get_name() for i in range(hand.diagram.num_output_ports())
+    ]
+    assert tuple(names) == PORTS
+    assert all(
+        n.startswith("ffa_hand.") for n in names if n not in ("plant_state", "contact_results")
+    )
+    simulator = Simulator(hand.diagram)
+    simulator.AdvanceTo(0.3)
+    ctx = simulator.get_context()
+    for name, inner in (
+        ("ffa_hand.chamber_pressure", hand.hand.chamber_pressure),
+        ("ffa_hand.taxel_voltage", hand.hand.taxel_voltage),
+        ("ffa_hand.finger_angle", hand.hand.finger_angle),
+    ):
+        system = inner.get_system()
+        expected = inner.Eval(system.GetMyContextFromRoot(ctx))
+        np.testing.assert_array_equal(hand.port(name).Eval(ctx), expected)
+    pressure = hand.port("ffa_hand.chamber_pressure").Eval(ctx)
+    assert pressure.shape == (5,) and np.all(pressure > 50e3) and np.all(pressure < 80.1e3)
+    with_input = build_ffa_hand_diagram(FFAHandConfig(supply_input=True))
+    assert with_input.diagram.get_input_port(0).get_name() == "ffa_hand.supply_pressure"

@@ -58,7 +58,7 @@ def test_params_defaults_and_validation() -> None:
         dataclasses.replace(P, palm_mass=-1)
     with pytest.raises(ValueError, match="thumb_base_z"):
         dataclasses.replace(P, thumb_base_z=0.2)
-    with pytest.raises(ValueError, match="FFAParams instance"):
+    with pytest.raises(ValueError, match=r"FFAHandParams.ffa = None .* a FFAParams"):
         FFAHandParams(ffa=None)  # type: ignore[arg-type]
 
 
@@ -140,8 +140,7 @@ def test_frames_follow_the_palm_convention() -> None:
         np.testing.assert_allclose(x_ptip.rotation().matrix()[:, 2], z_f, atol=1e-12)
         np.testing.assert_allclose(x_ptip.rotation().matrix()[:, 0], x_f, atol=1e-12)
     # opposed thumb: straight out of the palm face (z_F = +x), flexing toward the fingers
-    # (x_F = +z)
-    # (atol 1e-9: the URDF prints pi/2 to 12 significant digits)
+    # (x_F = +z) (atol 1e-9: the URDF prints pi/2 to 12 significant digits)
     thumb = _tip(plant, context, "thumb")
     base = np.array([P.palm_thickness / 2, P.thumb_y, P.thumb_base_z])
     np.testing.assert_allclose(

@@ -216,3 +216,15 @@ def test_bad_trial_and_fit_and_calibration_inputs() -> None:
         calibrate_friction(target=-1.0)
     with pytest.raises(ValueError, match="pull_friction"):
         FFAParams(pull_friction=-0.1)
+
+
+def test_force_curve_samples_the_monotone_extension() -> None:
+    """The sweep trials' force curve: every 0.5 mm of the running-maximum extension, linear
+    between samples (a step back in extension is skipped)."""
+    from workbench.devices.ffa_hand.rigs.crosshead import CURVE_STEP, force_curve
+
+    extension = np.array([0.0, 1e-3, 0.8e-3, 2e-3])
+    force = np.array([0.0, 2.0, 9.0, 4.0])
+    grid, curve = force_curve(extension, force)
+    np.testing.assert_allclose(grid, np.arange(5) * CURVE_STEP)
+    np.testing.assert_allclose(curve, [0.0, 1.0, 2.0, 3.0, 4.0])

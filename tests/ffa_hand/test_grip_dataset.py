@@ -14,7 +14,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from workbench.devices.ffa_hand import grip_dataset as gd
-from workbench.devices.ffa_hand.grip_dataset import DatasetError, load_dataset, write_dataset
+from workbench.devices.ffa_hand import grip_dataset_writer as gdw
+from workbench.devices.ffa_hand.grip_dataset import DatasetError, load_dataset
+from workbench.devices.ffa_hand.grip_dataset_writer import write_dataset
 from workbench.devices.ffa_hand.grip_labels import STATE_NAMES
 
 FILES = ("timeseries.parquet", "trials.parquet", "metadata.json")
@@ -315,7 +317,7 @@ def test_interrupted_write_leaves_no_dataset(tmp_path: Path, monkeypatch) -> Non
         calls.append(path)
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(gd, "write_text", boom)
+    monkeypatch.setattr(gdw, "write_text", boom)
     with pytest.raises(KeyboardInterrupt):
         write_dataset(make_trials(), tmp_path / "d", META)
     assert calls and calls[0].name == "metadata.json"
@@ -426,5 +428,8 @@ def test_write_validation_other(tmp_path: Path) -> None:
 
 
 def test_module_does_not_import_torch() -> None:
-    code = "import sys, workbench.devices.ffa_hand.grip_dataset; assert 'torch' not in sys.modules"
+    code = (
+        "import sys, workbench.devices.ffa_hand.grip_dataset, "
+        "workbench.devices.ffa_hand.grip_dataset_writer; assert 'torch' not in sys.modules"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)

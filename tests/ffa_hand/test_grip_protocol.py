@@ -1,4 +1,5 @@
-"""Protocol of the 000 grip-state networks: splits, windows, pairs, stability estimate, accuracy."""
+"""Protocol of the 000 grip-state networks: splits (grip_protocol), windows and pairs
+(grip_pairs), stability estimate and accuracy (grip_scoring)."""
 
 from __future__ import annotations
 
@@ -10,8 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from workbench.devices.ffa_hand import grip_pairs as gw
 from workbench.devices.ffa_hand import grip_protocol as gp
-from workbench.devices.ffa_hand.grip_dataset import GripDataset, load_dataset, write_dataset
+from workbench.devices.ffa_hand import grip_scoring as gs
+from workbench.devices.ffa_hand.grip_dataset import GripDataset, load_dataset
+from workbench.devices.ffa_hand.grip_dataset_writer import write_dataset
 
 PRESSURES = (50, 80, 120)
 T = 60  # samples per trial (tiny)
@@ -158,7 +162,7 @@ def test_bad_seed(full: GripDataset) -> None:
 
 def test_lstm_windows(full: GripDataset, split: gp.Split) -> None:
     rows = split.lstm_rows("test")[:3]
-    X, y, idx = gp.lstm_windows(full, rows, length=50, stride=5)
+    X, y, idx = gw.lstm_windows(full, rows, length=50, stride=5)
     assert X.shape == (3 * 3, 50, 20) and X.dtype == np.float32  # starts 0, 5, 10
     assert idx.start.tolist() == [0, 5, 10] * 3
     for m in range(len(idx)):
@@ -167,7 +171,7 @@ def test_lstm_windows(full: GripDataset, split: gp.Split) -> None:
         assert y[m] == label_of(o, p, t)[idx.start[m] + 49]
         np.testing.assert_array_equal(X[m, :, 0], np.arange(50) + idx.start[m])
         np.testing.assert_array_equal(X[m, 0, 1:4], (o, p, t))
-    X1, y1, _ = gp.lstm_windows(full, rows[:1])
+    X1, y1, _ = gw.lstm_windows(full, rows[:1])
     Xd, yd, _ = full.select(*full.keys()[rows[0]]).windows(50, 1)
     np.testing.assert_array_equal(X1, Xd)
     np.testing.assert_array_equal(y1, yd)
@@ -175,7 +179,7 @@ def test_lstm_windows(full: GripDataset, split: gp.Split) -> None:
 
 def test_triplets_time_aligned_same_pressure_targets(full: GripDataset, split: gp.Split) -> None:
     q, r = split.pairing_rows("train")
-    trip = gp.triplets(full, q, r, length=50, stride=1)
+    trip = gw.triplets(full, q, r, length=50, stride=1)
     assert len(trip) == len(q) * 11  # 60 - 50 + 1 windows per trial
     assert trip.references == (19, 20)
     for k, ref_obj in enumerate((19, 20)):
@@ -203,7 +207,7 @@ def test_triplets_time_aligned_same_pressure_targets(full: GripDataset, split: g
 
 def test_round_robin_reference_trials(full: GripDataset, split: gp.Split) -> None:
     q, r = split.pairing_rows("train")
-    trip = gp.triplets(full, q, r, length=50, stride=11)  # one window per trial
+    trip = gw.triplets(full, q, r, length=50, stride=11)  # one window per trial
     for p in PRESSURES:
         at_p = trip.query.pressure_kpa == p
         ref_trials = sorted(i for i in r if full.keys()[i][0] == 19 and full.keys()[i][1] == p)
@@ -213,8 +217,8 @@ def test_round_robin_reference_trials(full: GripDataset, split: gp.Split) -> Non
 
 def test_siamese_pairs_cycle_both_references(full: GripDataset, split: gp.Split) -> None:
     q, r = split.pairing_rows("test")
-    pairs = gp.siamese_pairs(full, q, r, length=50, stride=2)
-    trip = gp.triplets(full, q, r, length=50, stride=2)
+    pairs = gw.siamese_pairs(full, q, r, length=50, stride=2)
+    trip = gw.triplets(full, q, r, length=50, stride=2)
     assert len(pairs) == 2 * len(trip)
     assert pairs.reference_object[:4].tolist() == [19, 20, 19, 20]
     np.testing.assert_array_equal(pairs.query.row[0::2], pairs.query.row[1::2])
@@ -226,19 +230,19 @@ def test_siamese_pairs_cycle_both_references(full: GripDataset, split: gp.Split)
     # test pairs use only test trials, training pairs only training trials
     assert pairs.rows <= set(split.test)
     tq, tr = split.pairing_rows("train")
-    assert gp.siamese_pairs(full, tq, tr, stride=11).rows <= set(split.train)
+    assert gw.siamese_pairs(full, tq, tr, stride=11).rows <= set(split.train)
     assert pairs.query_windows(full, np.array([0, 1])).shape == (2, 50, 20)
 
 
 def test_pair_errors(full: GripDataset, split: gp.Split) -> None:
     q, r = split.pairing_rows("train")
     with pytest.raises(ValueError, match="is of a reference object"):
-        gp.triplets(full, r, r)
+        gw.triplets(full, r, r)
     with pytest.raises(ValueError, match="is not of the references"):
-        gp.triplets(full, q, q)
+        gw.triplets(full, q, q)
     only_50 = [i for i in r if full.keys()[i][1] == 50]
     with pytest.raises(ValueError, match="no trial of reference object 19 at 80 kPa"):
-        gp.triplets(full, q, only_50)
+        gw.triplets(full, q, only_50)
 
 
 def test_misaligned_time_refused(tmp_path: Path) -> None:
@@ -246,7 +250,7 @@ def test_misaligned_time_refused(tmp_path: Path) -> None:
     b["time"] = (np.arange(T) * 0.01 + 0.5).tolist()
     ds = load_dataset(write_dataset([a, b, c], tmp_path / "d", {}))
     with pytest.raises(ValueError, match="cannot be time-aligned"):
-        gp.triplets(ds, [0], [1, 2])
+        gw.triplets(ds, [0], [1, 2])
 
 
 # --- stability estimate and accuracy ------------------------------------------------------------
@@ -262,27 +266,27 @@ def test_stability_rules_on_hand_values() -> None:
         2,  # similar to 20 only -> 20's state
         1,  # similar to neither, states 0 and 2 -> the third state 1
         0,  # similar to both -> the higher p (19)
-        gp.UNKNOWN,  # equal states (0, 0), similar to neither -> undecidable
+        gs.UNKNOWN,  # equal states (0, 0), similar to neither -> undecidable
         1,  # both similar, 20 higher
         1,  # both similar, exact tie -> the less stable state
         1,  # equal states (1, 1), similar to one -> 1
         1,  # equal states, both similar
         2,  # p = threshold counts as similar; 0.49 not
     ]
-    got = gp.stability_from_siamese(p19, p20, s19, s20)
+    got = gs.stability_from_siamese(p19, p20, s19, s20)
     assert got.tolist() == want
-    trip = gp.stability_from_triplet(np.column_stack([p19, p20]), s19, s20)
+    trip = gs.stability_from_triplet(np.column_stack([p19, p20]), s19, s20)
     assert trip.tolist() == want
     with pytest.raises(ValueError, match="probabilities must be in"):
-        gp.stability_from_siamese([1.2], [0.1], [0], [1])
+        gs.stability_from_siamese([1.2], [0.1], [0], [1])
     with pytest.raises(ValueError, match="states must be"):
-        gp.stability_from_siamese([0.5], [0.1], [3], [1])
+        gs.stability_from_siamese([0.5], [0.1], [3], [1])
 
 
-def _index(obj, kpa, state) -> gp.WindowIndex:
+def _index(obj, kpa, state) -> gw.WindowIndex:
     n = len(obj)
     z = np.zeros(n, dtype=np.int64)
-    return gp.WindowIndex(
+    return gw.WindowIndex(
         row=z,
         object=np.asarray(obj),
         pressure_kpa=np.asarray(kpa),
@@ -296,40 +300,40 @@ def test_state_and_lstm_accuracy_on_hand_values() -> None:
     # object 1 @ 50: 3 of 4 right; object 1 @ 80: 1 of 1; object 9 @ 50: 0 of 1; object 19 excluded
     idx = _index([1, 1, 1, 1, 1, 9, 19], [50, 50, 50, 50, 80, 50, 50], [0, 1, 2, 2, 1, 0, 0])
     pred = np.array([0, 1, 2, 0, 1, 2, 0])
-    table = gp.state_accuracy(pred, idx)
+    table = gs.state_accuracy(pred, idx)
     assert table.cell(1, 50) == 0.75 and table.cell(1, 80) == 1.0 and table.cell(9, 50) == 0.0
     assert 19 not in table.object.tolist()
     assert table.overall == pytest.approx((0.75 + 1.0 + 0.0) / 3)  # mean over cells
     assert table.pooled == pytest.approx(4 / 6)  # over windows
     probs = np.eye(3)[pred] * 0.8 + 0.1
-    lstm = gp.lstm_accuracy(probs, idx)
+    lstm = gs.lstm_accuracy(probs, idx)
     np.testing.assert_array_equal(lstm.accuracy, table.accuracy)
     assert set(lstm.reference.tolist()) == {0}
     # UNKNOWN counts wrong
-    assert gp.state_accuracy(np.full(7, gp.UNKNOWN), idx).pooled == 0.0
+    assert gs.state_accuracy(np.full(7, gs.UNKNOWN), idx).pooled == 0.0
 
 
 def test_siamese_and_triplet_accuracy_on_hand_values() -> None:
     q = _index([1, 1, 1, 1, 2, 2], [50] * 6, [0, 0, 1, 1, 2, 2])
     ref = _index([19, 20] * 3, [50] * 6, [0, 1, 0, 1, 0, 0])
     target = (q.state == ref.state).astype(np.int64)  # [1, 0, 0, 1, 0, 0]
-    pairs = gp.Pairs(query=q, reference=ref, reference_object=ref.object, length=50, target=target)
+    pairs = gw.Pairs(query=q, reference=ref, reference_object=ref.object, length=50, target=target)
     p = np.array([0.9, 0.4, 0.6, 0.7, 0.2, 0.5])  # decisions 1 0 1 1 0 1
-    table = gp.siamese_accuracy(p, pairs)
+    table = gs.siamese_accuracy(p, pairs)
     assert table.cell(1, 50, 19) == 0.5  # pairs 0 (right) and 2 (wrong)
     assert table.cell(1, 50, 20) == 1.0  # pairs 1, 3 right
     assert table.cell(2, 50, 19) == 1.0  # pair 4 right
     assert table.cell(2, 50, 20) == 0.0  # pair 5 wrong
     assert table.overall == pytest.approx(0.625)
     assert table.pooled == pytest.approx(4 / 6)
-    p1, p2, s1, s2 = gp.siamese_probabilities(pairs, p)
+    p1, p2, s1, s2 = gs.siamese_probabilities(pairs, p)
     assert p1.tolist() == [0.9, 0.6, 0.2] and s2.tolist() == [1, 1, 0]
     # window 0: similar to 19 only -> 0; window 1: both similar, 20 higher -> 1; window 2:
     # both references stable, judged similar to 20 (p = 0.5, a wrong decision) -> 0
-    assert gp.stability_from_siamese(p1, p2, s1, s2).tolist() == [0, 1, 0]
+    assert gs.stability_from_siamese(p1, p2, s1, s2).tolist() == [0, 1, 0]
 
     qt = _index([1, 1, 2], [50] * 3, [0, 1, 2])
-    trip = gp.Triplets(
+    trip = gw.Triplets(
         query=qt,
         reference=(_index([19] * 3, [50] * 3, [0, 0, 0]), _index([20] * 3, [50] * 3, [1, 1, 0])),
         references=(19, 20),
@@ -337,18 +341,19 @@ def test_siamese_and_triplet_accuracy_on_hand_values() -> None:
         target=np.array([[1, 0], [0, 1], [0, 0]]),
     )
     pt = np.array([[0.9, 0.4], [0.6, 0.7], [0.2, 0.5]])
-    tt = gp.triplet_accuracy(pt, trip)
+    tt = gs.triplet_accuracy(pt, trip)
     assert tt.cell(1, 50, 19) == 0.5 and tt.cell(1, 50, 20) == 1.0
     assert tt.cell(2, 50, 19) == 1.0 and tt.cell(2, 50, 20) == 0.0
     assert tt.overall == table.overall
     with pytest.raises(ValueError, match="no window of a query object"):
-        gp.triplet_accuracy(pt, trip, exclude=(1, 2))
+        gs.triplet_accuracy(pt, trip, exclude=(1, 2))
 
 
 def test_no_torch_import() -> None:
-    """The protocol is pure numpy: importing it must not import torch."""
+    """The protocol is pure numpy: importing it (split, pairs, scoring) must not import torch."""
     code = (
-        "import sys, workbench.devices.ffa_hand.grip_protocol; "
+        "import sys, workbench.devices.ffa_hand.grip_protocol, "
+        "workbench.devices.ffa_hand.grip_pairs, workbench.devices.ffa_hand.grip_scoring; "
         "sys.exit(1 if 'torch' in sys.modules else 0)"
     )
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0

@@ -13,7 +13,9 @@ from pydrake.systems.analysis import Simulator
 
 from workbench.core.paths import model_dir
 from workbench.devices.frog.diagram import (
+    PORTS,
     FrogConfig,
+    FrogFixture,
     build_frog_diagram,
     central_object_position,
 )
@@ -35,8 +37,8 @@ from workbench.physics.objects import ObjectSpec
 PLANAR_TOLERANCE = 0.03
 
 
-def _simulate(config: FrogConfig, duration: float):
-    frog = build_frog_diagram(config)
+def _simulate(config: FrogConfig, duration: float, fixture: FrogFixture | None = None):
+    frog = build_frog_diagram(config, fixture)
     simulator = Simulator(frog.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(duration)
@@ -115,8 +117,8 @@ def test_static_equilibrium_cable_balances_flexures() -> None:
     plant_context = plant.GetMyContextFromRoot(context)
     q = plant.GetPositions(plant_context)
     v = plant.GetVelocities(plant_context)
-    tension = frog.port("tension").Eval(context)
-    tau_cable = frog.port("cable_generalized_force").Eval(context)
+    tension = frog.port("frog.tension").Eval(context)
+    tau_cable = frog.port("frog.cable_generalized_force").Eval(context)
     k_eq = config.proximal_flexure.k_eq
     tau_flexure = -k_eq * q - config.flexure_damping * v
     tau_gravity = plant.CalcGravityGeneralizedForces(plant_context)
@@ -148,11 +150,10 @@ def test_backstop_engages_when_pushed_backwards() -> None:
 def test_one_second_is_finite_slack_and_within_limits(mode: str, no_contact_table) -> None:
     config = FrogConfig(
         mode=mode,
-        grasp_object=DEFAULT_OBJECT,
         f_nc_position=tuple(no_contact_table.position),
         f_nc_tension=tuple(no_contact_table.tension),
     )
-    frog, context = _simulate(config, 1.0)
+    frog, context = _simulate(config, 1.0, FrogFixture(DEFAULT_OBJECT))
     state = frog.state_log.FindLog(context).data()
     tension = frog.tension_log.FindLog(context).data()
     limit = frog.limit_log.FindLog(context).data()[0]
@@ -173,7 +174,7 @@ def test_time_step_convergence_of_the_closing() -> None:
     out = []
     for dt in (1e-3, 5e-4):
         frog, context = _simulate(FrogConfig(time_step=dt), 1.5)
-        out.append(frog.port("tension").Eval(context)[0])
+        out.append(frog.port("frog.tension").Eval(context)[0])
     assert out[0] == pytest.approx(out[1], rel=0.02)
     assert out[0] > 0.1
 
@@ -265,7 +266,6 @@ def test_record_grasp_html(tmp_path: Path) -> None:
         ({"flexure": "rubber"}, "flexure = 'rubber' is unknown"),
         ({"mode": "soft"}, "needs the no-contact table"),
         ({"motor_gain": 0.0}, "motor_gain"),
-        ({"object_position": (0.0, 0.0)}, "object_position"),
         ({"geometry": FrogGeometry(lean=0.3)}, "default FrogGeometry"),
     ],
 )
@@ -274,17 +274,43 @@ def test_config_rejects_bad_fields(changes: dict, match: str) -> None:
         FrogConfig(**changes)
 
 
+@pytest.mark.parametrize(
+    ("changes", "match"),
+    [
+        ({"position": (0.0, 0.0)}, r"FrogFixture.position = \(0.0, 0.0\) has 2 values"),
+        ({"rpy": (0.0, 0.0, math.nan)}, r"FrogFixture.rpy\[2\] = nan rad"),
+        ({"object_stiffness": 0.0}, r"FrogFixture.object_stiffness = 0.0 N/m is outside"),
+        ({"pull": "fast"}, "FrogFixture.pull must be a PullTester"),
+    ],
+)
+def test_fixture_rejects_bad_fields(changes: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        FrogFixture(DEFAULT_OBJECT, **changes)
+
+
 @pytest.mark.parametrize("diameter", [0.030, 0.140])
 def test_object_outside_grasp_range_is_rejected(diameter: float) -> None:
     obj = dataclasses.replace(DEFAULT_OBJECT, size=(diameter,))
     with pytest.raises(ValueError, match=r"grasp range \[38, 130\] mm"):
-        FrogConfig(grasp_object=obj)
+        FrogFixture(obj)
 
 
 def test_unsupported_object_shape_is_rejected() -> None:
     prism = ObjectSpec(name="prism", shape="prism", size=(0.07, 0.1), mass=0.1)
     with pytest.raises(ValueError, match="not supported"):
-        FrogConfig(grasp_object=prism)
+        FrogFixture(prism)
+    FrogFixture(prism, mount="free")  # a prism is fine on a free or pull mount
+
+
+def test_diagram_exports_namespaced_ports() -> None:
+    frog = build_frog_diagram(FrogConfig())
+    names = {
+        frog.diagram.get_output_port(i).get_name() for i in range(frog.diagram.num_output_ports())
+    }
+    assert names == set(PORTS) - {"pull_tester.force"}
+    assert frog.fixture is None and frog.object_instance is None
+    with pytest.raises(ValueError, match="must be a FrogFixture"):
+        build_frog_diagram(FrogConfig(), DEFAULT_OBJECT)
 
 
 def test_central_object_position_is_pad_height() -> None:

@@ -15,7 +15,13 @@ from pydrake.multibody.tree import CalcSpatialInertia
 from pydrake.systems.analysis import Simulator
 
 from workbench.core.cli import main as cli_main
-from workbench.devices.frog.diagram import FrogConfig, build_frog_diagram, placement_height
+from workbench.devices.frog.diagram import (
+    FrogConfig,
+    FrogFixture,
+    PullTester,
+    build_frog_diagram,
+    placement_height,
+)
 from workbench.devices.frog.rigs.pull_tester import (
     lift_test,
     object_by_name,
@@ -57,28 +63,29 @@ def test_crosshead_tracks_its_trajectory_and_reads_the_weight_without_contact() 
     """Object above the open gripper (no contact): the load cell reads m g at rest and while
     moving at constant speed; the crosshead follows x_d = v (t - t0) within Kp-lag."""
     speed, start = 0.02, 0.3
-    config = FrogConfig(
-        grasp_object=LIGHT,
-        object_mount="pull",
-        object_position=(0.0, 0.0, 0.25),
-        pull_speed=speed,
-        pull_start=start,
-        f_max=1.0,
+    config = FrogConfig(f_max=1.0)
+    fixture = FrogFixture(
+        LIGHT, position=(0.0, 0.0, 0.25), mount="pull", pull=PullTester(speed=speed, start=start)
     )
-    frog = build_frog_diagram(config)
+    frog = build_frog_diagram(config, fixture)
+    assert frog.port("pull_tester.force").size() == 1
     simulator = Simulator(frog.diagram)
     simulator.Initialize()
     context = simulator.get_context()
     simulator.AdvanceTo(start)
-    assert frog.port("pull_force").Eval(context)[0] == pytest.approx(LIGHT.mass * G, rel=1e-3)
+    assert frog.port("pull_tester.force").Eval(context)[0] == pytest.approx(
+        LIGHT.mass * G, rel=1e-3
+    )
     simulator.AdvanceTo(1.0)
     x = frog.plant.GetPositions(frog.plant.GetMyContextFromRoot(context))[
         frog.object_position_indices()[0]
     ]
     # within ~one step of travel (the discrete plant samples x_d at the step start)
     assert x == pytest.approx(speed * (1.0 - start), abs=2 * speed * config.time_step)
-    assert frog.port("pull_force").Eval(context)[0] == pytest.approx(LIGHT.mass * G, rel=1e-3)
-    assert float(frog.port("finger_contact_force").Eval(context).sum()) == 0.0
+    assert frog.port("pull_tester.force").Eval(context)[0] == pytest.approx(
+        LIGHT.mass * G, rel=1e-3
+    )
+    assert float(frog.port("frog.finger_contact_force").Eval(context).sum()) == 0.0
 
 
 @pytest.fixture(scope="module")
@@ -183,9 +190,15 @@ def test_bad_inputs_are_rejected() -> None:
         pull_test(dataclasses.replace(obj, size=(0.2, 0.1)), "hard")
     with pytest.raises(ValueError, match="unknown object 'anvil'"):
         object_by_name("anvil")
-    with pytest.raises(ValueError, match="object_mount = 'glue' is unknown"):
-        FrogConfig(grasp_object=obj, object_mount="glue")
-    with pytest.raises(ValueError, match="needs a grasp_object"):
-        FrogConfig(object_mount="pull")
+    with pytest.raises(ValueError, match=r"FrogFixture\.mount = 'glue' is unknown"):
+        FrogFixture(obj, mount="glue")
+    with pytest.raises(ValueError, match="mount = 'pull' needs a grasp_object"):
+        FrogFixture(mount="pull")
+    with pytest.raises(ValueError, match=r"PullTester.speed = 0.6 m/s is outside .*\(0, 0.5\]"):
+        PullTester(speed=0.6)
+    with pytest.raises(ValueError, match=r"PullTester.start = -1.0 s is outside"):
+        PullTester(start=-1.0)
+    with pytest.raises(ValueError, match=r"PullTester.damping = -1.0 N s/m is outside"):
+        PullTester(damping=-1.0)
     with pytest.raises(ValueError, match="seed"):
         seeded_placement(-1)

@@ -27,7 +27,7 @@ from workbench.devices.frog.rigs.proprioception import (
     no_contact_trace,
     object_centre_height,
     observed_grasp_type,
-    placed_config,
+    placed_fixture,
     run_hard_grasp,
     trial_pose,
 )
@@ -60,8 +60,8 @@ def test_placement_heights_follow_the_finger_geometry() -> None:
     ("name", "grasp_type"), [("baseball", "distal"), ("container_of_wet_wipes", "both")]
 )
 def test_placement_gives_the_intended_contacts(name, grasp_type, free_closing) -> None:
-    config = placed_config(find_object(name).obj, grasp_type)
-    run = run_hard_grasp(config)
+    config = FrogConfig()
+    run = run_hard_grasp(config, placed_fixture(find_object(name).obj, grasp_type))
     observed, fingers = observed_grasp_type(run)
     assert observed == grasp_type and fingers == [grasp_type] * 5
     touch = run.touching()
@@ -194,4 +194,4 @@ def test_bad_inputs_elsewhere() -> None:
         soft = FrogConfig(mode="soft", f_nc_position=(0.0, 1.0), f_nc_tension=(0.0, 1.0))
         run_hard_grasp(soft)
     with pytest.raises(ValueError, match="max_duration"):
-        run_hard_grasp(placed_config(mug, "distal"), max_duration=math.nan)
+        run_hard_grasp(FrogConfig(), placed_fixture(mug, "distal"), max_duration=math.nan)

@@ -239,7 +239,7 @@ def test_quasi_static_time_constant_ignores_inactive_branches() -> None:
         ({"k_branch": (0.01, -0.01, 0.01, 0.01, 0.01)}, r"k_branch\[1\] = -0.01 N m/rad"),
         ({"tau_branch": (0.1, 0.2, 0.2, 1.0, 100.0)}, "strictly increasing"),
         ({"tau_branch": (0.1, 0.2, 0.3, 1.0, float("inf"))}, r"tau_branch\[4\] = inf s"),
-        ({"tau_branch": 5.0}, "must be a sequence of 5 numbers"),
+        ({"tau_branch": 5.0}, r"tau_branch = 5.0 must be a tuple of 5 values, each in \(0.0001"),
         ({"knee_stiffening": -1.0}, "knee_stiffening = -1.0 N m/rad\\^2"),
         ({"knee_angle": 0.0}, "knee_angle"),
     ],

@@ -15,10 +15,13 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.devices.haptic_hand.diagram import BOTTLE_STIFFNESS
 from workbench.devices.haptic_hand.motor_model import MotorModel, fit_motor_model
+from workbench.devices.haptic_hand.params.hand import EXPERIMENT_POSE
 from workbench.devices.haptic_hand.params.sensors import FlexiForceParams, current_from_torque
 from workbench.devices.haptic_hand.rigs.calibration import lever_calibration
 from workbench.devices.haptic_hand.rigs.force_tracking import (
+    PORTS,
     STEP_TIME,
+    build_force_tracking_diagram,
     feedforward_currents,
     run_force_tracking,
 )
@@ -304,6 +307,28 @@ def test_run_force_tracking_bad_inputs(kwargs: dict, match: str) -> None:
     args = {"reference": REFERENCE, "motor_model": None, "duration": DURATION} | kwargs
     with pytest.raises(ValueError, match=match):
         run_force_tracking(args.pop("reference"), args.pop("motor_model"), **args)
+
+
+def test_force_tracking_ports_are_namespaced_and_carry_the_signals() -> None:
+    """PORTS: the hand's signals under ``haptic_hand.``; at t = 0 at the experiment pose the pads
+    just touch the bottle (no force), the sensor reads 0 N, the motors draw no current, the PID
+    commands nothing before the step and the joint state is the pose at rest."""
+    built = build_force_tracking_diagram(REFERENCE, None, duration=DURATION)
+    diagram = built.diagram
+    names = {diagram.get_output_port(i).get_name() for i in range(diagram.num_output_ports())}
+    assert names == set(PORTS)
+    assert all(n.startswith("haptic_hand.") for n in PORTS[:5])
+    context = diagram.CreateDefaultContext()
+    plant_context = built.plant.GetMyMutableContextFromRoot(context)
+    built.plant.SetPositions(plant_context, built.hand.model_instance, built.pose)
+    state = built.port("haptic_hand.joint_state").Eval(context)
+    np.testing.assert_array_equal(state[:9], np.tile(EXPERIMENT_POSE, 3))
+    np.testing.assert_array_equal(state[9:], np.zeros(9))
+    np.testing.assert_array_equal(built.port("haptic_hand.motor_current").Eval(context), 0.0)
+    np.testing.assert_array_equal(built.port("haptic_hand.measured_force").Eval(context), 0.0)
+    np.testing.assert_array_equal(built.port("haptic_hand.pad_force").Eval(context), 0.0)
+    np.testing.assert_array_equal(built.port("haptic_hand.current_command").Eval(context), 0.0)
+    np.testing.assert_array_equal(built.feedforward, np.zeros(9))  # no network: I_d = 0
 
 
 def test_reference_at_the_read_out_full_scale_is_refused() -> None:

@@ -32,9 +32,9 @@ def test_derived_sizes() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "needle"),
     [
-        ({"shape": "torus"}, "shape 'torus'"),
+        ({"shape": "torus"}, "shape = 'torus' is unknown"),
         ({"size": (0.07, 0.1)}, "a sphere needs 1 dimension"),
-        ({"size": (-0.07,)}, "in (0, 1] m"),
+        ({"size": (-0.07,)}, "size[0] = -0.07 m is outside (0, 1] m"),
         ({"mass": 0.0}, "mass = 0.0 kg"),
         ({"friction": -0.1}, "friction = -0.1"),
         ({"stiffness": 0.0}, "stiffness = 0.0"),

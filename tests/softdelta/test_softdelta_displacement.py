@@ -13,6 +13,8 @@ from workbench.devices.softdelta.params.delta import GRASP_Q
 from workbench.devices.softdelta.params.qbmove import spring_torque
 from workbench.devices.softdelta.rigs.displacement import (
     DisplacementResult,
+    DisplacementRigConfig,
+    build_displacement_diagram,
     static_displacement_test,
 )
 
@@ -106,3 +108,46 @@ def test_bad_input_is_rejected(kwargs: dict, match: str) -> None:
 def test_unreachable_offset_is_rejected_before_simulating() -> None:
     with pytest.raises(kin.UnreachablePose):
         static_displacement_test(SoftDeltaConfig(), np.array([[0.0, 0.0, -0.5]]))
+
+
+def test_rig_settings_belong_to_the_rig_not_the_device() -> None:
+    fields = set(SoftDeltaConfig.__dataclass_fields__)
+    assert not any("rig" in name for name in fields)
+    with pytest.raises(ValueError, match=r"DisplacementRigConfig.stiffness = 0.0 N/m is outside"):
+        DisplacementRigConfig(stiffness=0.0)
+    with pytest.raises(ValueError, match=r"DisplacementRigConfig.damping = nan N s/m"):
+        DisplacementRigConfig(damping=float("nan"))
+    # the robot alone has no rig actuators; the rig adds one PD actuator per platform coordinate
+    alone = build_softdelta_diagram(SoftDeltaConfig())
+    assert alone.plant.num_actuators() == 3
+    rigged = build_displacement_diagram(SoftDeltaConfig(), DisplacementRigConfig(stiffness=2e5))
+    assert rigged.plant.num_actuators() == 6
+    for joint in rigged.delta.platform_joints:
+        gains = rigged.plant.GetJointActuatorByName(f"{joint.name()}_rig").get_controller_gains()
+        assert (gains.p, gains.d) == (2e5, 1e3)
+
+
+@pytest.mark.parametrize("robot", ["soft", "rigid"])
+def test_ports_are_named_by_their_owner(robot: str) -> None:
+    def names(d, kind: str) -> set[str]:
+        n = getattr(d.diagram, f"num_{kind}_ports")()
+        return {getattr(d.diagram, f"get_{kind}_port")(i).get_name() for i in range(n)}
+
+    command = "softdelta.equilibrium_preset" if robot == "soft" else "softdelta.desired_state"
+    outputs = {
+        "softdelta.joint_state",
+        "softdelta.platform_position",
+        "softdelta.joint_stiffness",
+        "softdelta.joint_torque",
+        "softdelta.plant_state",
+    }
+    alone = build_softdelta_diagram(SoftDeltaConfig(robot=robot))
+    assert names(alone, "input") == {command, "softdelta.platform_force"}
+    assert names(alone, "output") == outputs
+    rigged = build_displacement_diagram(SoftDeltaConfig(robot=robot))
+    assert names(rigged, "input") == {
+        command,
+        "softdelta.platform_force",
+        "displacement_rig.position",
+    }
+    assert names(rigged, "output") == outputs | {"displacement_rig.force"}

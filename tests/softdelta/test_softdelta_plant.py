@@ -18,8 +18,8 @@ from workbench.devices.softdelta.diagram import (
     SoftDeltaDiagram,
     build_softdelta_diagram,
     initial_state,
-    softdelta_urdf,
 )
+from workbench.devices.softdelta.model import softdelta_urdf
 from workbench.devices.softdelta.params.delta import GRASP_Q, SoftDeltaGeometry
 from workbench.devices.softdelta.params.qbmove import (
     spring_stiffness,
@@ -38,8 +38,8 @@ def _simulate(
     ctx = d.diagram.CreateDefaultContext()
     d.set_initial_state(ctx, q0)
     name = "desired_state" if d.config.robot == "rigid" else "equilibrium_preset"
-    d.diagram.GetInputPort(name).FixValue(ctx, command)
-    d.diagram.GetInputPort("platform_force").FixValue(ctx, np.asarray(force, dtype=float))
+    d.diagram.GetInputPort(f"softdelta.{name}").FixValue(ctx, command)
+    d.diagram.GetInputPort("softdelta.platform_force").FixValue(ctx, np.asarray(force, dtype=float))
     sim = Simulator(d.diagram, ctx)
     sim.Initialize()
     worst, wall = 0.0, 0.0
@@ -52,7 +52,7 @@ def _simulate(
 
 
 def _q(d: SoftDeltaDiagram, sim: Simulator) -> np.ndarray:
-    return d.port("joint_state").Eval(sim.get_context())
+    return d.port("softdelta.joint_state").Eval(sim.get_context())
 
 
 @functools.cache
@@ -80,8 +80,7 @@ def _equilibrium(d: SoftDeltaDiagram, q_eq: float, preset: float) -> float:
 def test_committed_urdf_is_up_to_date() -> None:
     committed = (model_dir() / "softdelta" / "softdelta.urdf").read_text()
     assert committed == softdelta_urdf(), (
-        "urdf/softdelta/softdelta.urdf is stale: run `python -m "
-        "workbench.devices.softdelta.diagram`."
+        "urdf/softdelta/softdelta.urdf is stale: run `python -m workbench.devices.softdelta.model`."
     )
 
 
@@ -126,10 +125,10 @@ def test_non_default_geometry_builds() -> None:
 def test_constraints_hold_platform_at_forward_kinematics(robot: str) -> None:
     d, sim, _, worst = _settled(robot)
     ctx = sim.get_context()
-    x = d.port("plant_state").Eval(ctx)
+    x = d.port("softdelta.plant_state").Eval(ctx)
     assert np.all(np.isfinite(x))
     q = _q(d, sim)[:3]
-    p = d.port("platform_position").Eval(ctx)
+    p = d.port("softdelta.platform_position").Eval(ctx)
     assert np.max(np.abs(p - kin.forward(q))) < CONSTRAINT_TOL
     assert worst < CONSTRAINT_TOL  # over the whole 3 s, sampled every 0.1 s
 
@@ -138,14 +137,14 @@ def test_one_second_without_nan() -> None:
     for robot in ("soft", "rigid"):
         d = build_softdelta_diagram(SoftDeltaConfig(robot=robot))
         sim, _, worst = _simulate(d, 0.3, d.command(0.3), 1.0)
-        assert np.all(np.isfinite(d.port("plant_state").Eval(sim.get_context())))
+        assert np.all(np.isfinite(d.port("softdelta.plant_state").Eval(sim.get_context())))
         assert worst < CONSTRAINT_TOL
 
 
 def test_rigid_statics_balance_gravity() -> None:
     d, sim, _, _ = _settled("rigid")
     q = _q(d, sim)[:3]
-    tau = d.port("joint_torque").Eval(sim.get_context())
+    tau = d.port("softdelta.joint_torque").Eval(sim.get_context())
     hold = d.hold_torque(q)  # -(g_arm + J^T m g), 001 §III-B eq. 4
     np.testing.assert_allclose(tau, hold, rtol=1e-3)  # 0.1 %: SAP regularisation + settling
     # PD without integral: the set-point error is tau / Kp
@@ -184,7 +183,7 @@ def test_rigid_tracks_a_step() -> None:
     target = GRASP_Q + 0.05
     sim, _, worst = _simulate(d, GRASP_Q, d.command(target), 1.0)
     q = _q(d, sim)[:3]
-    tau = d.port("joint_torque").Eval(sim.get_context())
+    tau = d.port("softdelta.joint_torque").Eval(sim.get_context())
     np.testing.assert_allclose(q, target - tau / d.config.kp, atol=1e-4)
     assert worst < CONSTRAINT_TOL
 
@@ -194,7 +193,7 @@ def test_platform_force_port_unloads_the_joints() -> None:
     weight = (d.plant.CalcTotalMass(d.plant.CreateDefaultContext()) - 1.0) * 9.81
     # lift the platform, payload and forearm halves but not the arms: hold torque drops
     sim, _, _ = _simulate(d, GRASP_Q, d.command(GRASP_Q), 1.0, force=(0, 0, weight))
-    tau = d.port("joint_torque").Eval(sim.get_context())
+    tau = d.port("softdelta.joint_torque").Eval(sim.get_context())
     assert np.all(tau < 0.5 * d.hold_torque(GRASP_Q))
 
 

@@ -98,7 +98,7 @@ def _run(
     builder = DiagramBuilder()
     gripper = builder.AddSystem(sg.diagram)
     source = builder.AddSystem(TrajectorySource(command, output_derivative_order=1))
-    builder.Connect(source.get_output_port(), gripper.GetInputPort("spool_command"))
+    builder.Connect(source.get_output_port(), gripper.GetInputPort("softgripper.spool_command"))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
@@ -111,8 +111,8 @@ def _run(
     qs, ts = [], []
     for t in times:
         simulator.AdvanceTo(t)
-        qs.append(gripper.GetOutputPort("joint_angles").Eval(gripper_context).copy())
-        ts.append(gripper.GetOutputPort("tension").Eval(gripper_context)[0])
+        qs.append(gripper.GetOutputPort("softgripper.joint_angles").Eval(gripper_context).copy())
+        ts.append(gripper.GetOutputPort("softgripper.tension").Eval(gripper_context)[0])
     return sg, plant_context, np.asarray(times), np.array(qs), np.array(ts)
 
 
@@ -400,7 +400,10 @@ def test_bad_inputs_raise_useful_errors() -> None:
     with pytest.raises(ValueError, match=r"must be below total_mass = 0.1 kg"):
         dataclasses.replace(P, total_mass=0.1, finger_mass=0.03)
     for step in (0.0, -1e-3, 0.05):
-        with pytest.raises(ValueError, match=r"SoftGripperConfig.time_step = .* s: \(0, 1e-2\]"):
+        with pytest.raises(
+            ValueError,
+            match=r"SoftGripperConfig.time_step = .* s is outside its valid range \(0, 0.01\] s",
+        ):
             SoftGripperConfig(time_step=step)
     with pytest.raises(ValueError, match=r"mount_height = inf m"):
         SoftGripperConfig(mount_height=math.inf)

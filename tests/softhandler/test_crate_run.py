@@ -73,7 +73,7 @@ def test_cell_places_apples_on_the_lifted_floor() -> None:
     p = cell.apple_positions(ctx)
     np.testing.assert_allclose(p[:, 2], cell.floor_w + np.array([0.0425, 0.045]), atol=1e-12)
     np.testing.assert_allclose(p[:, :2], [[0.0, -0.15], [0.1, -0.2]], atol=1e-12)
-    logged = cell.diagram.GetOutputPort("apple_positions").Eval(ctx)
+    logged = cell.diagram.GetOutputPort("softhandler.apple_positions").Eval(ctx)
     np.testing.assert_allclose(logged, p.ravel(), atol=1e-12)
     assert cell.plant.GetBodyByName("apple_1").default_mass() == pytest.approx(0.27)
     with pytest.raises(ValueError, match="soft"):

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from workbench.devices.softhandler import grid_figures
+from workbench.devices.softhandler import figures
 from workbench.devices.softhandler import grid_metrics as gm
 
 PITCH = gm.GRID_PITCH
@@ -312,10 +312,10 @@ def test_force_model_recovers_a_linear_spring():
 def test_figure_builders(tmp_path):
     frame = _full_grid(4)
     figs = {
-        "maps": (grid_figures.plot_success_maps(frame), 13),
-        "curves": (grid_figures.plot_success_curves(gm.success_vs_radius(frame)), 12),
+        "maps": (figures.plot_success_maps(frame), 13),
+        "curves": (figures.plot_success_curves(gm.success_vs_radius(frame)), 12),
         "force": (
-            grid_figures.plot_force_comparison(gm.force_model_comparison(frame, 100 * np.eye(3))),
+            figures.plot_force_comparison(gm.force_model_comparison(frame, 100 * np.eye(3))),
             2,
         ),
     }

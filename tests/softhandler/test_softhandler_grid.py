@@ -73,15 +73,33 @@ def test_plate_sits_just_below_the_preclosed_fingertips_at_the_grasp_pose() -> N
     assert handler.plate_top + cell.stand_height + big.diameter < palm_face
 
 
+def test_cell_ports_are_named_by_their_owner() -> None:
+    handler = build_softhandler_diagram(SoftHandlerConfig(robot="rigid"))
+    d = handler.diagram
+    inputs = {d.get_input_port(i).get_name() for i in range(d.num_input_ports())}
+    outputs = {d.get_output_port(i).get_name() for i in range(d.num_output_ports())}
+    assert inputs == {"softdelta.desired_state", "softgripper.spool_command"}
+    assert outputs == {
+        "softdelta.joint_state",
+        "softdelta.platform_position",
+        "softdelta.joint_stiffness",
+        "softdelta.joint_torque",
+        "softhandler.ft_force",
+        "softhandler.ft_torque",
+        "softhandler.plant_state",
+        "softhandler.sphere_position",
+    }
+
+
 def test_ft_sensor_reads_the_gripper_weight_at_rest() -> None:
     handler = build_softhandler_diagram(SoftHandlerConfig(robot="rigid", with_object=False))
     ctx = handler.diagram.CreateDefaultContext()
     handler.delta.set_initial_state(ctx, LIFTED_Q)
-    handler.diagram.GetInputPort("desired_state").FixValue(
+    handler.diagram.GetInputPort("softdelta.desired_state").FixValue(
         ctx, handler.delta.hold_command(LIFTED_Q)
     )
     params = handler.config.gripper
-    handler.diagram.GetInputPort("spool_command").FixValue(
+    handler.diagram.GetInputPort("softgripper.spool_command").FixValue(
         ctx, [params.winding_for(params.pre_closure), 0.0]
     )
     plant_ctx = handler.plant.GetMyMutableContextFromRoot(ctx)
@@ -90,7 +108,7 @@ def test_ft_sensor_reads_the_gripper_weight_at_rest() -> None:
     handler.gripper.spool.set_translation(plant_ctx, params.winding_for(params.pre_closure))
     sim = Simulator(handler.diagram, ctx)
     sim.AdvanceTo(0.3)
-    force = handler.port("ft_force").Eval(ctx)
+    force = handler.port("softhandler.ft_force").Eval(ctx)
     mass = sum(
         handler.plant.get_body(b).get_mass(plant_ctx)
         for b in handler.plant.GetBodyIndices(handler.gripper.model_instance)
@@ -196,9 +214,9 @@ def test_sweep_same_results_with_2_workers_and_after_a_killed_run(tmp_path: Path
     [
         ({"offset": (0.05, 0.0)}, "inside the grid"),
         ({"offset": (0.0, -0.041)}, "inside the grid"),
-        ({"offset": (float("nan"), 0.0)}, "inside the grid"),
+        ({"offset": (float("nan"), 0.0)}, r"offset\[0\] = nan m is outside"),
         ({"robot": "floppy"}, "robot"),
-        ({"sphere": "huge-heavy"}, "unknown sphere"),
+        ({"sphere": "huge-heavy"}, "sphere = 'huge-heavy' is unknown"),
     ],
 )
 def test_bad_cell_is_rejected(kwargs: dict, match: str) -> None:

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from workbench.core.paths import load_module, resource_dir
+from workbench.core.quantity import count, quantity, validate
 
 
 @dataclass(frozen=True)
@@ -33,23 +34,22 @@ class Case:
         warmup: run once untimed before timing.
     """
 
+    __validate_label__ = "name"
+
     name: str
     description: str
     run: Callable[[Any], Any]
-    repeats: int = 5
-    target: float | None = None
-    scale: float = 1.0
+    repeats: int = count(5, low=1, high=10_000, source="timings per case (median of them)")
+    target: float | None = quantity(
+        None, unit="s", low=0.0, low_open=True, optional=True, source="the issue's target"
+    )
+    scale: float = quantity(1.0, unit="-", low=0.0, low_open=True, source="work per run")
     baseline: str | None = None
     setup: Callable[[], Any] | None = None
     warmup: bool = True
 
     def __post_init__(self) -> None:
-        if not isinstance(self.repeats, int) or self.repeats < 1:
-            raise ValueError(f"Case {self.name!r}: repeats = {self.repeats!r} must be >= 1.")
-        if not self.scale > 0:
-            raise ValueError(f"Case {self.name!r}: scale = {self.scale!r} must be > 0.")
-        if self.target is not None and not self.target > 0:
-            raise ValueError(f"Case {self.name!r}: target = {self.target!r} s must be > 0.")
+        validate(self)
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from workbench.core import atomic, provenance
+from workbench.core.quantity import count, flag, relation, validate
 from workbench.core.summary import Comparison
 
 if TYPE_CHECKING:
@@ -46,22 +47,23 @@ class RunOptions:
         progress: show progress bars.
     """
 
-    quick: bool = False
-    seed: int = 0
-    workers: int = 1
+    quick: bool = flag(False, source="the --quick option")
+    seed: int = count(0, low=0, high=2**63 - 1, source="the --seed option")
+    workers: int = count(1, low=1, high=4096, source="the --workers option")
     scheduler: str | None = None
-    progress: bool = True
+    progress: bool = flag(True, source="not --no-progress")
+
+    @relation
+    def _scheduler_is_an_address(self) -> str | None:
+        if self.scheduler is None or "://" in self.scheduler:
+            return None
+        return (
+            f"scheduler = {self.scheduler!r} is not an address; expected e.g. "
+            f"'tcp://127.0.0.1:8786'."
+        )
 
     def __post_init__(self) -> None:
-        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
-            raise ValueError(f"seed = {self.seed!r} must be an integer >= 0.")
-        if not isinstance(self.workers, int) or isinstance(self.workers, bool) or self.workers < 1:
-            raise ValueError(f"workers = {self.workers!r} must be an integer >= 1.")
-        if self.scheduler is not None and "://" not in self.scheduler:
-            raise ValueError(
-                f"scheduler = {self.scheduler!r} is not an address; expected e.g. "
-                f"'tcp://127.0.0.1:8786'."
-            )
+        validate(self)
 
 
 def create_run_dir(out_root: Path, name: str) -> Path:

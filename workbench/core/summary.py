@@ -21,6 +21,8 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
+from workbench.core.quantity import choice, quantity, relation, validate
+
 Kind = Literal["approx", "range", "at_least", "at_most", "reference"]
 Role = Literal["reproduced", "calibrated", "held_out"]
 Verdict = Literal["agrees", "disagrees", "shown"]
@@ -50,30 +52,34 @@ class Comparison:
     paper: float | tuple[float, float]
     unit: str
     source: str
-    tolerance: float = 0.0
-    kind: Kind = "approx"
-    role: Role = "reproduced"
+    tolerance: float = quantity(0.0, unit="(the comparison's unit)", low=0.0, source="the paper")
+    kind: Kind = choice("approx", KINDS, source="module docstring")
+    role: Role = choice("reproduced", ROLES, source="DESIGN.md, Comparisons")
     note: str = ""
 
-    def __post_init__(self) -> None:
-        if self.kind not in KINDS:
-            raise ValueError(f"kind = {self.kind!r} is not one of {', '.join(KINDS)}.")
-        if self.role not in ROLES:
-            raise ValueError(f"role = {self.role!r} is not one of {', '.join(ROLES)}.")
-        if not math.isfinite(self.tolerance) or self.tolerance < 0:
-            raise ValueError(f"tolerance = {self.tolerance!r} {self.unit} must be finite and >= 0.")
+    @relation
+    def _paper_fits_kind(self) -> str | None:
+        is_pair = isinstance(self.paper, (tuple, list))
         if self.kind == "range":
-            if not (isinstance(self.paper, (tuple, list)) and len(self.paper) == 2):
-                raise ValueError(f"{self.quantity}: a 'range' comparison needs paper=(low, high).")
+            if not (is_pair and len(self.paper) == 2):
+                return f"{self.quantity}: a 'range' comparison needs paper=(low, high)."
+            if float(self.paper[0]) > float(self.paper[1]):
+                return f"{self.quantity}: paper range {tuple(self.paper)} has low > high."
+        elif is_pair:
+            return f"{self.quantity}: paper must be a single value for kind={self.kind!r}."
+        return None
+
+    @relation
+    def _measured_is_a_number(self) -> str | None:
+        if isinstance(self.measured, (int, float)) and not isinstance(self.measured, bool):
+            return None
+        return f"{self.quantity}: measured = {self.measured!r} is not a number."
+
+    def __post_init__(self) -> None:
+        validate(self)
+        # stored as plain floats (NaN allowed: a value the model could not produce)
+        if self.kind == "range":
             object.__setattr__(self, "paper", (float(self.paper[0]), float(self.paper[1])))
-            if self.paper[0] > self.paper[1]:
-                raise ValueError(f"{self.quantity}: paper range {self.paper} has low > high.")
-        elif isinstance(self.paper, (tuple, list)):
-            raise ValueError(
-                f"{self.quantity}: paper must be a single value for kind={self.kind!r}."
-            )
-        if not isinstance(self.measured, (int, float)):
-            raise ValueError(f"{self.quantity}: measured = {self.measured!r} is not a number.")
         object.__setattr__(self, "measured", float(self.measured))
 
     @property

@@ -25,6 +25,7 @@ import numpy as np
 from tqdm import tqdm
 
 from workbench.core.parallel import pool_context
+from workbench.core.quantity import relation, validate
 from workbench.core.store import TrialRecord, TrialStore
 
 TrialFn = Callable[[dict, int], Mapping]
@@ -52,20 +53,26 @@ class TrialSpec:
     key: str
     params: Mapping[str, Any]
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.key, str):
-            raise ValueError(f"TrialSpec.key must be a str, got {type(self.key).__name__}.")
+    @relation
+    def _key_is_text(self) -> str | None:
+        if isinstance(self.key, str):
+            return None
+        return f"TrialSpec.key must be a str, got {type(self.key).__name__}."
+
+    @relation
+    def _params_are_json(self) -> str | None:
         if not isinstance(self.params, Mapping):
-            raise ValueError(
-                f"TrialSpec {self.key!r}: params must be a mapping, "
-                f"got {type(self.params).__name__}."
+            return (
+                f"trial {self.key!r}: params must be a mapping, got {type(self.params).__name__}."
             )
         try:
             json.dumps(dict(self.params))
         except (TypeError, ValueError) as err:
-            raise ValueError(
-                f"TrialSpec {self.key!r}: params must be JSON-serialisable ({err})."
-            ) from err
+            return f"trial {self.key!r}: params must be JSON-serialisable ({err})."
+        return None
+
+    def __post_init__(self) -> None:
+        validate(self)
 
 
 @dataclass(frozen=True)

@@ -1,40 +1,15 @@
 """Minimum-jerk joint references: the closed-form quintic and a constrained QP (001 §IV-A).
 
 001 §IV-A drives the SoftDelta joints with "a minimum jerk trajectory from 0.7854 rad to
--0.2443 rad in 1.5 s and an opposite trajectory to return to the starting position"; the
-decentralised joint-level control of 001 §III-C tracks each joint reference independently, so
-every function here treats the joints independently.
+-0.2443 rad in 1.5 s" and back; each joint is treated independently (001 §III-C). Closed form
+(rest to rest, s = (t - t0) / T, D = q1 - q0)::
 
-Closed form (rest to rest, s = (t - t0) / T in [0, 1], D = q1 - q0)::
+    q(s) = q0 + D (10 s^3 - 15 s^4 + 6 s^5),  max q' = 1.875 D / T,  max q'' = (10/sqrt 3) D / T^2
 
-    q(s)   = q0 + D (10 s^3 - 15 s^4 + 6 s^5)
-    q'(t)  = (D / T)   30 s^2 (1 - s)^2            -> peak at s = 1/2: 30/16 = 1.875 D / T
-    q''(t) = (D / T^2) 60 s (1 - s) (1 - 2 s)       -> peak at s = 1/2 -/+ 1/(2 sqrt 3), where
-             s (1 - s) = 1/6 and |1 - 2 s| = 1/sqrt 3: 60 / (6 sqrt 3) = (10 / sqrt 3) D / T^2
-
-Constrained version (:func:`min_jerk_qp`). Discretisation: a uniform grid of N intervals,
-dt = (t_end - t_start) / N, with piecewise-constant jerk u_k on [t_k, t_k+1) as the decision
-variables and the state (q, v, a) at the N + 1 knots integrated *exactly* (triple integrator)::
-
-    a_k+1 = a_k + dt u_k
-    v_k+1 = v_k + dt a_k + dt^2/2 u_k
-    q_k+1 = q_k + dt v_k + dt^2/2 a_k + dt^3/6 u_k
-
-(instead of finite differences of knot positions: the rest conditions v = a = 0 and the cost
-are then exact, not O(dt), and the solution *is* a C2 piecewise cubic that Drake's
-``PiecewisePolynomial.CubicHermite`` reproduces exactly from the knot positions/velocities).
-The cost is the integral of squared jerk, dt * sum u_k^2. The start state is fixed at rest,
-so q, v, a at every knot are affine in u (condensed form, N variables). proxsuite is given the
-scaled variables y_k = dt u_k [rad/s^2] so that every constraint row is O(1) (with u itself the
-rows are O(dt) and proxsuite's infeasibility test flags feasible problems as PRIMAL_INFEASIBLE):
-H = (2 / dt) I, g = 0. Sizes: N variables, 3 + (M - 2) equalities, up to 2 (N - 1) inequalities
-(M waypoints). Equalities: rest at the last waypoint (q, v, a) and the interior
-via-points q(t_j) = w_j at arbitrary times (exact, q(t) = q_k + v_k tau + a_k tau^2/2 +
-u_k tau^3/6 inside interval k). Inequalities at the interior knots: |v_k| <= v_max and
-|a_k| <= min(a_max, torque_max / inertia) with the joint torque modelled as
-tau = inertia * a (no gravity or velocity terms: add a worst-case gravity torque by tightening
-``torque_max``). Acceleration is piecewise linear, so its knot bounds hold for all t; velocity
-is piecewise quadratic and may exceed v_max between knots by at most max|u| dt^2 / 8.
+:func:`min_jerk_qp` adds speed, acceleration/torque limits and via-points: piecewise-constant
+jerk on a uniform grid, the state integrated exactly (triple integrator), cost the integral of
+squared jerk, solved with proxsuite on scaled variables. The derivation, sizes and the bound
+between knots are in ``workbench/physics/README.md`` ("Minimum-jerk QP").
 """
 
 from __future__ import annotations

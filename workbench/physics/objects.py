@@ -11,7 +11,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from workbench.core.quantity import REQUIRED, choice, quantity, relation, validate, vector
+
 SHAPES = ("sphere", "cylinder", "box", "prism", "ellipsoid")
+#: Number of dimensions in ``ObjectSpec.size`` per shape (see ObjectSpec).
+DIMENSIONS = {"sphere": 1, "cylinder": 2, "box": 3, "prism": 2, "ellipsoid": 3}
 
 
 @dataclass(frozen=True)
@@ -33,39 +37,49 @@ class ObjectSpec:
         source: where the numbers come from (paper section, or ASSUMPTION: why).
     """
 
+    __validate_label__ = "name"
+
     name: str
-    shape: str
-    size: tuple[float, ...]
-    mass: float
-    friction: float = 0.5
-    stiffness: float | None = None
-    crush_force: float | None = None
+    shape: str = choice(REQUIRED, SHAPES, source="the shapes the scenes can build")
+    size: tuple[float, ...] = vector(
+        REQUIRED, unit="m", low=0.0, high=1.0, low_open=True, source="each object's source field"
+    )
+    mass: float = quantity(
+        REQUIRED, unit="kg", low=0.0, high=50.0, low_open=True, source="each object's source field"
+    )
+    friction: float = quantity(
+        0.5, unit="-", low=0.0, high=3.0, source="ASSUMPTION: default when an object gives none"
+    )
+    stiffness: float | None = quantity(
+        None,
+        unit="N/m",
+        low=0.0,
+        low_open=True,
+        optional=True,
+        source="None: the workbench default of a rigid object",
+    )
+    crush_force: float | None = quantity(
+        None,
+        unit="N",
+        low=0.0,
+        low_open=True,
+        optional=True,
+        source="None: the object cannot be damaged",
+    )
     source: str = "ASSUMPTION"
 
+    @relation
+    def _size_matches_shape(self) -> str | None:
+        expected = DIMENSIONS[self.shape]
+        if len(self.size) != expected:
+            return (
+                f"a {self.shape} needs {expected} dimension(s) in (0, 1] m, got size = "
+                f"{self.size!r}."
+            )
+        return None
+
     def __post_init__(self) -> None:
-        if self.shape not in SHAPES:
-            raise ValueError(
-                f"ObjectSpec {self.name!r}: shape {self.shape!r} is not one of {SHAPES}."
-            )
-        expected = {"sphere": 1, "cylinder": 2, "box": 3, "prism": 2, "ellipsoid": 3}[self.shape]
-        if len(self.size) != expected or not all(
-            math.isfinite(s) and 0 < s <= 1.0 for s in self.size
-        ):
-            raise ValueError(
-                f"ObjectSpec {self.name!r}: a {self.shape} needs {expected} dimension(s) in "
-                f"(0, 1] m, got size = {self.size!r}."
-            )
-        if not (math.isfinite(self.mass) and 0 < self.mass <= 50.0):
-            raise ValueError(
-                f"ObjectSpec {self.name!r}: mass = {self.mass!r} kg is outside (0, 50] kg."
-            )
-        if not (math.isfinite(self.friction) and 0 <= self.friction <= 3.0):
-            raise ValueError(
-                f"ObjectSpec {self.name!r}: friction = {self.friction!r} is outside [0, 3]."
-            )
-        for field, value in (("stiffness", self.stiffness), ("crush_force", self.crush_force)):
-            if value is not None and not (math.isfinite(value) and value > 0):
-                raise ValueError(f"ObjectSpec {self.name!r}: {field} = {value!r} must be > 0.")
+        validate(self)
 
     @property
     def grasp_width(self) -> float:

@@ -1,39 +1,17 @@
 """n soft pneumatic joint chambers, each filled and vented by a pair of on/off valves (002 Fig. 4).
 
-Per channel i, with absolute chamber pressure p, supply p_s, atmosphere p_a (PneumaticSupply),
-inlet opening s_in and exhaust opening s_ex in [0, 1]:
+Per channel, with absolute chamber pressure p, supply p_s, atmosphere p_a and valve openings
+s_in, s_ex in [0, 1] (ramped over the valve's opening/closing time)::
 
-    V        = V0 + kappa theta                      (chamber volume, theta from joint_angle)
-    dV/dt    = kappa theta_dot                        (theta_dot from joint_velocity)
-    mdot     = s_in q(p_s -> p) - s_ex q(p -> p_a)    (net mass flow in; q of ISO 6358, signed)
-    dp/dt    = n R T / V mdot - n p / V dV/dt         (polytropic chamber, n = polytropic_index)
-    tau      = kappa (p - p_a)                        (joint torque, virtual work p dV = tau dtheta)
+    V = V0 + kappa theta,   mdot = s_in q(p_s -> p) - s_ex q(p -> p_a)   (ISO 6358 q, signed)
+    dp/dt = n R T / V mdot - n p / V dV/dt,   tau = kappa (p - p_a)       (virtual work)
 
-kappa [m^3] is both the volume per radian and the torque per (gauge) pressure: a soft joint
-that produces tau = kappa p_gauge has V = V0 + kappa theta (p dV = tau dtheta). q is
-:func:`workbench.physics.pneumatics.iso6358_mass_flow`: choked or subsonic by the pressure
-ratio, upstream and downstream chosen by the pressures (a chamber above the supply pressure
-flows back into the supply). The valve's sonic conductance is scaled by its opening fraction s,
-which ramps linearly to the command over ``opening_time`` / ``closing_time`` (the valve's
-response, ASSUMPTION: linear ramp; 0 = instantaneous); each sub-step uses its mean opening.
-
-Time stepping: a discrete periodic update of period h (``time_step``, default 1 ms, the
-diagram's step) integrates the step in ``substeps`` sub-steps of h_s = h / substeps:
-
-1. volume: p <- p (V_a / V_b)^n, the exact solution of dp/dt = -n p / V dV/dt from V_a to V_b
-   (V moves linearly with the sampled theta_dot over the step);
-2. flow: backward Euler p' = p + h_s n R T / V_b mdot(p'), solved per channel by safeguarded
-   Newton. The residual is strictly increasing in p' (mdot decreases with p'), so the root is
-   unique and lies between the pressures involved: the update can never overshoot the supply or
-   the atmosphere, whatever h (unconditionally stable; the explicit form needs h_s < V / (n R T
-   |dmdot/dp|), which the subsonic branch's infinite slope at p -> p_s violates for any h_s).
-
-At the next update the volume of the sampled angle replaces the predicted end volume by the same
-exact power law, so with both valves shut p V^n is conserved exactly for any angle history (the
-closed chamber keeps its mass). The first update takes the angle as it is (no compression).
-
-Outputs come from the state (zero-order hold, no direct feedthrough: no algebraic loop with a
-plant that reads ``joint_torque`` and writes ``joint_angle``).
+A periodic update of period h integrates in ``substeps``: the volume change by the exact
+polytropic power law, the flow by backward Euler solved with safeguarded Newton (monotone
+residual: never overshoots the supply or the atmosphere, unconditionally stable). With both
+valves shut p V^n is conserved exactly. Outputs come from the state (no feedthrough). The
+derivation and the stability argument are in ``workbench/physics/README.md`` ("Pneumatic
+chambers").
 """
 
 from __future__ import annotations

@@ -1,37 +1,18 @@
 """Pneumatic supply, on/off valves, pressure sensor and pressure controller (002 §II-C, Fig. 4).
 
-Source: ``002_871c7c7c2aa6cbab.txt`` §II-C: each soft joint of BCL-13 is driven by "a saturation
-filter, a controller (C1), two solenoid valves regulating the pressure, and a pressure sensor"
-(Fig. 4). The paper prints no component values; the defaults below are datasheet classes or
-marked ASSUMPTION. Nothing here is BCL-13 specific: the same classes serve any n-channel
-pneumatic actuator (e.g. fabric finger actuators at 0-120 kPa) with other values passed in.
+002 §II-C: each soft joint of BCL-13 is driven by "a saturation filter, a controller (C1), two
+solenoid valves regulating the pressure, and a pressure sensor" (Fig. 4). The paper prints no
+component values: the defaults are datasheet classes or marked ASSUMPTION, and nothing here is
+BCL-13 specific (the fabric hand uses the same classes at 0-120 kPa).
 
-Flow law (ISO 6358-1:2013, "Pneumatic fluid power - Determination of flow-rate characteristics
-of components using compressible fluids"; the 1989 edition's form with subsonic index m = 0.5,
-as printed in SMC and CKD catalogues). With upstream / downstream absolute pressures p1 >= p2,
-r = p2 / p1, sonic conductance C [m^3/(s Pa)] and critical pressure ratio b:
+Flow law (ISO 6358-1, subsonic index m = 0.5; p1 >= p2 upstream/downstream, r = p2 / p1)::
 
-    mdot = C rho0 p1 sqrt(T0 / T1) phi(r),
-    phi(r) = 1                                   r <= b          (choked)
-    phi(r) = (1 - ((r - b) / (1 - b))^2)^m         b < r <= 1      (subsonic)
+    mdot = C rho0 p1 sqrt(T0 / T1) phi(r),  phi = 1 (r <= b),  (1 - ((r - b)/(1 - b))^2)^m
 
-rho0 = 1.185 kg/m^3 and T0 = 293.15 K are the ISO 8778 standard reference atmosphere (ANR:
-20 degC, 100 kPa, 65 % RH). Catalogue form: Q [dm^3/min (ANR)] = 600 C[dm^3/(s bar)] (P1 + 0.1)
-[MPa] sqrt(293 / (273 + t)) in the choked regime; 1 dm^3/(s bar) = 1e-8 m^3/(s Pa).
-
-Numerical regularisation (decided here): phi has an infinite slope at r -> 1; for r above
-``LAMINAR_RATIO`` = 0.999 it is replaced by the straight line from phi(0.999) to phi(1) = 0 (the
-"laminar flow pressure ratio" device of gas-network libraries, e.g. Simscape Gas, default 0.999).
-The change is confined to pressure differences below 0.1 % of p1.
-
-Worked values (default valve C = 5e-10 m^3/(s Pa), b = 0.3, T = 293.15 K):
-    choked, p1 = 401325 Pa, p2 = 101325 Pa: r = 0.25248 <= b, phi = 1,
-        mdot = 5e-10 * 1.185 * 401325 = 2.37785e-4 kg/s;
-    subsonic, p1 = 301325 Pa (200 kPa gauge supply), p2 = 201325 Pa (chamber at 100 kPa):
-        r = 0.668132, z = (r - 0.3) / 0.7 = 0.525903, phi = sqrt(1 - z^2) = 0.850544,
-        mdot = 5e-10 * 1.185 * 301325 * 0.850544 = 1.51852e-4 kg/s.
-
-This module imports nothing of the workbench beyond :mod:`workbench.core.quantity` (bottom layer).
+with rho0 = 1.185 kg/m^3, T0 = 293.15 K (ISO 8778) and a linear regularisation above
+r = ``LAMINAR_RATIO`` = 0.999. Catalogue conversion, worked values and the regularisation's
+reasoning: ``workbench/physics/README.md`` ("Pneumatic flow law"). This module imports nothing
+of the workbench beyond :mod:`workbench.core.quantity`.
 """
 
 from __future__ import annotations
@@ -41,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate
 
 __all__ = [
     "ISO8778_DENSITY",
@@ -248,13 +229,16 @@ class PressureSensorParams:
         source="MPX5500DP response time 1 ms; ASSUMPTION: sampled at 1 kHz",
     )
 
+    @relation
+    def _range_is_ordered(self) -> str | None:
+        if self.range_low < self.range_high:
+            return None
+        return (
+            f"range_low = {self.range_low!r} Pa must be below range_high = {self.range_high!r} Pa."
+        )
+
     def __post_init__(self) -> None:
         validate(self)
-        if not self.range_low < self.range_high:
-            raise ValueError(
-                f"PressureSensorParams.range_low = {self.range_low!r} Pa must be below "
-                f"range_high = {self.range_high!r} Pa."
-            )
 
 
 @dataclass(frozen=True)

@@ -1,30 +1,16 @@
 """Per-joint saturation filter + on/off pressure controller C1 of 002 Fig. 4, for n joints.
 
-002 §II-C: "each joint was processed by a pressure based controller (PBC) to tune the input and
-exhaust pressure. Saturation filter ... was used for each joint so that the maximum input
-pressure can be restricted within the range of bearable pressure"; Fig. 4: saturation filter ->
-C1 -> two solenoid valves -> joint, with a pressure sensor closing the loop. The PBC of the
-earlier BCL work (002 refs [13], [28]-[31]) switches on/off solenoid valves; no gains or
-bands are printed. The choice here (documented, ASSUMPTION): a hysteresis (bang-bang with dead
-band) controller, per joint, at each update (period T_c):
+002 §II-C prints a saturation filter "so that the maximum input pressure can be restricted
+within the range of bearable pressure" and a pressure-based controller switching two solenoid
+valves, with no gains. ASSUMPTION: a 3-state hysteresis relay per joint at each update::
 
-    saturation filter:  r_s = clip(r, 0, p_lim);   saturated = (r_s != r)   (flag, recorded)
-    safety:             p_m > p_lim           -> exhaust open, inlet shut (whatever r)
-    exhaust on stop:    r_s <= 0              -> exhaust open, inlet shut
-    filling:            inlet stays open while p_m < r_s; opens when p_m < r_s - d
-    venting:            exhaust stays open while p_m > r_s; opens when p_m > r_s + d
-    hold:               otherwise both shut
+    r_s = clip(r, 0, p_lim)  (flagged when it clips);  p_m > p_lim or r_s <= 0 -> exhaust
+    fill while p_m < r_s (opens below r_s - d);  vent while p_m > r_s (opens above r_s + d)
 
-with p_m the measured gauge pressure and d = ``dead_band``. An active valve closes when the
-measurement crosses the reference itself, so the pressure settles inside [r_s - d, r_s + d]
-provided the overshoot from the loop latency (control period + sensor period + valve closing)
-is below d; a 3-state (inlet / hold / exhaust) relay never opens both valves at once.
-
-Limit: the inlet shuts at the first update with p_m >= p_lim (the filtered reference is at most
-p_lim), and the exhaust opens above it; the pressure can exceed p_lim only by what it rises
-during the latency, rate * (T_c + sensor period + closing time), quantified in the tests.
-
-Outputs are the commands decided at the last update (zero-order hold, no direct feedthrough).
+with p_m the measured gauge pressure and d the dead band; both valves are never open at once,
+and the pressure can exceed p_lim only by its rise during the loop latency. Outputs are the
+commands of the last update (zero-order hold). The full rules and the latency bound:
+``workbench/physics/README.md`` ("Pressure controller").
 """
 
 from __future__ import annotations

@@ -20,17 +20,16 @@ from pydrake.systems.framework import (
     Context,
     DiscreteValues,
     InputPort,
-    LeafSystem,
     OutputPort,
 )
 
 from workbench.physics.pneumatics import PressureSensorParams
-from workbench.physics.sample_noise import SampleNoise
+from workbench.physics.sampled_sensor import SampledSensor, check_count
 
 __all__ = ["PressureSensor"]
 
 
-class PressureSensor(LeafSystem):
+class PressureSensor(SampledSensor):
     """n sampled gauge pressure sensors with seeded Gaussian noise, quantisation and range clamp.
 
     .. pydrake_system::
@@ -57,46 +56,21 @@ class PressureSensor(LeafSystem):
     def __init__(
         self, params: PressureSensorParams | None = None, num_channels: int = 1, seed: int = 0
     ) -> None:
-        super().__init__()
-        params = PressureSensorParams() if params is None else params
-        if not isinstance(params, PressureSensorParams):
-            raise ValueError(f"params = {params!r} must be a PressureSensorParams.")
-        if not isinstance(num_channels, int) or isinstance(num_channels, bool) or num_channels < 1:
-            raise ValueError(f"num_channels = {num_channels!r} must be an integer >= 1.")
-        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"seed = {seed!r} must be an integer >= 0 (numpy SeedSequence).")
-        self._p = params
-        self._n = n = num_channels
-        self._seed = seed
-        self._noise = SampleNoise(seed, n)
+        n = check_count("num_channels", num_channels)
+        super().__init__(params, PressureSensorParams, n, seed)
+        self._n = n
+        params = self.params
         y0 = np.clip(np.zeros(n), params.range_low, params.range_high)
         self._pressure_port = self.DeclareVectorInputPort("chamber_pressure", n)
         self._reading_index = self.DeclareDiscreteState(y0)
         self._saturated_index = self.DeclareDiscreteState(np.zeros(n))
-        self._sample_index = self.DeclareDiscreteState(np.zeros(1))
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=params.sample_period, offset_sec=0.0, update=self._update
-        )
+        self.declare_sampling(self._update)
         self._measured_port = self.DeclareStateOutputPort("measured_pressure", self._reading_index)
         self._saturated_port = self.DeclareStateOutputPort("saturated", self._saturated_index)
-
-    # --- properties
-    @property
-    def params(self) -> PressureSensorParams:
-        return self._p
 
     @property
     def num_channels(self) -> int:
         return self._n
-
-    @property
-    def seed(self) -> int:
-        return self._seed
-
-    @property
-    def sample_period(self) -> float:
-        """[s] the sample period h."""
-        return self._p.sample_period
 
     # --- ports
     def get_chamber_pressure_input_port(self) -> InputPort:
@@ -109,15 +83,6 @@ class PressureSensor(LeafSystem):
         return self._saturated_port
 
     # --- helpers
-    def sample_count(self, context: Context) -> int:
-        """Number of samples taken so far (the k of the next sample)."""
-        return int(context.get_discrete_state(self._sample_index).value()[0])
-
-    def noise(self, k: int) -> np.ndarray:
-        """(n) the standard-normal draws of sample k (:class:`SampleNoise`: a pure function of
-        the seed and k)."""
-        return self._noise(k)
-
     def reading(self, pressure: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(y_k, saturated) for true gauge pressures ``pressure`` (n) [Pa] at sample k."""
         p = self._p
@@ -130,11 +95,7 @@ class PressureSensor(LeafSystem):
 
     # --- internals
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        p_true = np.array(self._pressure_port.Eval(context), dtype=float)
-        if not np.all(np.isfinite(p_true)):
-            raise ValueError(f"chamber_pressure = {p_true!r} Pa must be finite.")
-        k = self.sample_count(context)
-        y, sat = self.reading(p_true, k)
+        p_true = self.finite_input(self._pressure_port, context, "Pa")
+        y, sat = self.reading(p_true, self.sample_count(context))
         discrete_state.get_mutable_vector(self._reading_index).SetFromVector(y)
         discrete_state.get_mutable_vector(self._saturated_index).SetFromVector(sat.astype(float))
-        discrete_state.get_mutable_vector(self._sample_index).SetFromVector([k + 1.0])

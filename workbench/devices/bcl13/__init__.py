@@ -1,9 +1,11 @@
 """BCL-13 (002): a 13-DOF pneumatic hand driven by hand tracking through a Kalman filter.
 
-Public API: :mod:`.diagram` (``add_bcl13``, ``build_bcl13_diagram``, ``BCL13Config``), the
-Table I mapping (:mod:`.hand_mapping`), recordings and the synthetic tracker
-(:mod:`.rigs.leap_recording`, :mod:`.rigs.leap_synthetic`) and the teleoperation and grasp rigs.
-Sources and assumptions: ``urdf/bcl13/README.md``.
+Public API: :mod:`.diagram` (``add_bcl13``, ``build_bcl13_diagram``, ``BCL13Config``, exported
+ports ``PORTS`` under ``bcl13.``), the grasp rig's handed-over object
+(:class:`.params.handover.BCL13Handover`), the Table I mapping (:mod:`.hand_mapping`), recordings
+and the synthetic tracker (:mod:`.rigs.leap_recording`, :mod:`.rigs.leap_synthetic`), the
+teleoperation and grasp rigs, and the analyses' :mod:`.figures` and :mod:`.tables`. Sources and
+assumptions: ``urdf/bcl13/README.md``.
 """
 
 from __future__ import annotations

@@ -1,34 +1,28 @@
 """BCL-13 in a plant, and the whole intuitive-control diagram of 002 Fig. 5 (002 §II-C, §II-D).
 
 ``add_bcl13`` loads ``urdf/bcl13/bcl13.urdf`` (see :mod:`workbench.devices.bcl13.model`), welds
-the palm frame P at ``X_WP`` and gives every joint actuator PD gains (Kp = k, the joint's
-elastic stiffness, Kd = 0: the model file already carries the viscous damping) about the rest
-angle. Under SAP the elastic return is then implicit; the actuation input is the chambers'
-torque kappa p (:mod:`workbench.physics.pneumatic_chamber`). Joint torque:
+the palm frame P at ``X_WP`` and gives every joint actuator PD gains (Kp = k, Kd = 0) about the
+rest angle, so under SAP the elastic return is implicit and the actuation input is the chambers'
+torque kappa p: tau = kappa p - k (theta - theta_rest) - b theta_dot (params/hand.py).
 
-    tau = kappa p - k (theta - theta_rest) - b theta_dot      (params.bcl13, module docstring)
-
-``build_bcl13_diagram`` assembles 002 Fig. 5 with the single-joint loop of Fig. 4 thirteen
-times (one vector system each):
+``build_bcl13_diagram(stream, config, handover)`` assembles 002 Fig. 5 with the single-joint
+loop of Fig. 4 thirteen times (one vector system each):
 
     recording -> supervisor -> Table I mapping -> Kalman filter -> pressure references
       -> saturation filter + C1 -> inlet/exhaust valves -> chambers -> plant
                                    ^-- pressure sensors <--'
 
-Grasp scene (002 Fig. 10, 11): the hand is held with its palm vertical, facing +x of the world,
-the thumb side up (P y = W z) and the fingers pointing along -y of the world (P z = -W y), so a
-vertical object in front of the palm is wrapped by fingers curling in horizontal planes and its
-weight acts along the bending axes. The object is handed over (002 Fig. 10b: "a mango was sent
-to the grasping region"): the operator's hand, a compliant 6-DOF spring carrying its weight
-(HANDOVER_STIFFNESS), holds it in the grasp region until ``release_time``; then only the hand
-holds it.
+around the handed-over object of a :class:`~workbench.devices.bcl13.params.handover.
+BCL13Handover` (None: free air), in the grasp scene (``urdf/bcl13/README.md``, "Grasp scene").
+Exported ports (``PORTS``): the hand's signals under ``bcl13.`` (``bcl13.joint_state``, ...),
+the scene's ``plant_state`` and ``contact_results``.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
@@ -48,7 +42,7 @@ from pydrake.multibody.tree import (
     ModelInstanceIndex,
     PdControllerGains,
 )
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
@@ -58,9 +52,11 @@ from pydrake.systems.primitives import (
 )
 
 from workbench.core.models import make_parser
+from workbench.core.quantity import count, part, quantity, relation, validate, vector
 from workbench.devices.bcl13.hand_mapping import JointMapping
 from workbench.devices.bcl13.model import actuator_names, bcl13_urdf, joint_names
 from workbench.devices.bcl13.params.hand import BCL13Params
+from workbench.devices.bcl13.params.handover import PALM_GAP, BCL13Handover
 from workbench.devices.bcl13.systems.handover_spring import HandoverSpring
 from workbench.devices.bcl13.systems.joint_pressure_reference import JointPressureReference
 from workbench.devices.bcl13.systems.kalman_filter import ConstantVelocityKalmanFilter
@@ -83,11 +79,14 @@ __all__ = [
     "BCL13_URL",
     "FULL_PRESSURE_MODES",
     "GRASP_HAND_POSITION",
+    "PALM_GAP",
+    "PORTS",
     "R_WP_GRASP",
     "TRACKING_MODES",
     "BCL13Config",
     "BCL13Diagram",
     "BCL13Handles",
+    "BCL13Handover",
     "TrackingStream",
     "add_bcl13",
     "add_object",
@@ -107,8 +106,6 @@ R_WP_GRASP = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1
 #: [m] p_WP of the grasp scene (the wrist 0.25 m above the floor plane z = 0).
 GRASP_HAND_POSITION = (0.0, 0.0, 0.25)
 
-#: [m] gap between the palm's front face and the object (ASSUMPTION: hand placed by the user).
-PALM_GAP = 0.002
 #: [m] how far out along the palm normal a handed-over object starts (approach_times).
 APPROACH_OFFSET = 0.12
 #: [N/m] the operator's hold of a handed-over object (ASSUMPTION: a relaxed human hand holding
@@ -117,6 +114,22 @@ HANDOVER_STIFFNESS = 1500.0
 #: [s/m], [N/m] object contact dissipation and default point stiffness (rigid object).
 OBJECT_DISSIPATION = 10.0
 OBJECT_STIFFNESS = 1e4
+#: The exported output ports of a BCL-13 diagram (``BCL13Diagram.port``): the hand's signals
+#: (the ``loggers`` of the same name, joints in B order) and the scene's.
+PORTS = (
+    "bcl13.mode",
+    "bcl13.joint_angle_command",
+    "bcl13.filtered_joint_angle",
+    "bcl13.pressure_reference",
+    "bcl13.measured_pressure",
+    "bcl13.chamber_pressure",
+    "bcl13.valve_command",
+    "bcl13.saturated",
+    "bcl13.joint_state",
+    "bcl13.joint_torque",
+    "plant_state",
+    "contact_results",
+)
 
 
 @dataclass(frozen=True)
@@ -187,8 +200,7 @@ def grasp_object_pose(
 
     Default ``along``: the power-grasp seat (ASSUMPTION, the geometry of the fist estimate in
     :mod:`workbench.devices.bcl13.params.hand`): the middle finger's proximal phalanx, flexed by
-    theta, is
-    tangent to the object (radius R, finger radius r) at its midpoint. In the finger plane
+    theta, is tangent to the object (radius R, finger radius r) at its midpoint. In the finger plane
     (x_P, z_P), with the finger base at (0, L) and the phalanx of length l along
     (sin theta, cos theta), the centre lies at the midpoint plus (R + r) along the inward
     normal (cos theta, -sin theta):
@@ -254,23 +266,17 @@ class TrackingStream(Protocol):
 
 @dataclass(frozen=True)
 class BCL13Config:
-    """The intuitive-control diagram of 002 Fig. 5 (SI units).
+    """What the hand and its intuitive-control pipeline are (002 Fig. 5, SI units; validated on
+    construction). What a grasp test does (the handed-over object) is a
+    :class:`~workbench.devices.bcl13.params.handover.BCL13Handover`.
 
     Attributes:
         params: the hand.
         time_step: [s] plant (SAP) step; the chambers and the controller run at their own
             periods (PressureControllerParams, PneumaticChambers).
-        grasp_object: an object to grasp in front of the palm (None: free air), held by the
-            operator's hand
-            (:class:`~workbench.devices.bcl13.systems.handover_spring.HandoverSpring`)
-            until ``release_time``.
-        release_time: [s] when the operator lets the object go (None: never).
-        approach_times: [s] (t0, t1): the operator brings the object in from APPROACH_OFFSET
-            out along the palm normal between t0 and t1 (None: it starts in place).
-        object_along: [m] z_P of the object's centre (None: :func:`grasp_object_pose`'s).
-        object_gap: [m] between the palm's face and the object.
-        kalman: (dt [s], sigma^2, R) of the filter (002 §III-A: 0.02, 1e5, 0.1).
-        supply, valve, sensor, controller: pneumatic parameters (params.pneumatics); the
+        kalman: (dt [s], sigma^2 [rad^2/s^4], R [rad^2]) of the filter (002 §III-A: 0.02, 1e5,
+            0.1).
+        supply, valve, sensor, controller: pneumatic parameters (physics.pneumatics); the
             controller's pressure limit is replaced by :func:`saturation_limit` (below
             ``params.max_pressure`` by the loop's worst overshoot).
         seed: the pressure sensors' noise seed.
@@ -278,42 +284,61 @@ class BCL13Config:
             the controller period).
     """
 
-    params: BCL13Params = field(default_factory=BCL13Params)
-    time_step: float = 1e-3
-    grasp_object: ObjectSpec | None = None
-    release_time: float | None = None
-    approach_times: tuple[float, float] | None = None
-    object_along: float | None = None
-    object_gap: float = PALM_GAP
-    kalman: tuple[float, float, float] = (0.02, 1e5, 0.1)
-    supply: PneumaticSupply = field(default_factory=PneumaticSupply)
-    valve: SolenoidValve = field(default_factory=SolenoidValve)
-    sensor: PressureSensorParams = field(default_factory=PressureSensorParams)
-    controller: PressureControllerParams = field(default_factory=PressureControllerParams)
-    seed: int = 0
-    log_period: float = 0.01
+    params: BCL13Params = part(BCL13Params, source="params/hand.py")
+    time_step: float = quantity(
+        1e-3,
+        unit="s",
+        low=0.0,
+        high=5e-3,
+        low_open=True,
+        source="ASSUMPTION: 1 ms SAP step (the handover spring is explicit, HANDOVER_STIFFNESS)",
+    )
+    kalman: tuple[float, float, float] = vector(
+        (0.02, 1e5, 0.1),
+        unit="(s, rad^2/s^4, rad^2)",
+        length=3,
+        low=0.0,
+        low_open=True,
+        source="002 §III-A: dt = 20 ms, sigma^2 = 100000, R = 0.1",
+    )
+    supply: PneumaticSupply = part(PneumaticSupply, source="physics.pneumatics")
+    valve: SolenoidValve = part(SolenoidValve, source="physics.pneumatics")
+    sensor: PressureSensorParams = part(PressureSensorParams, source="physics.pneumatics")
+    controller: PressureControllerParams = part(
+        PressureControllerParams, source="physics.pneumatics (002 §II-C, Fig. 4)"
+    )
+    seed: int = count(0, low=0, high=2**63 - 1, source="the run's seed (the sensors' noise)")
+    log_period: float = quantity(
+        0.01,
+        unit="s",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: 100 Hz logs (the controller's signals at its own period)",
+    )
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.time_step) and 0 < self.time_step <= 5e-3):
-            raise ValueError(f"time_step = {self.time_step!r} s must be in (0, 0.005] s.")
-        if self.release_time is not None and not (
-            math.isfinite(self.release_time) and self.release_time >= 0
-        ):
-            raise ValueError(f"release_time = {self.release_time!r} s must be finite and >= 0.")
-        if not (math.isfinite(self.log_period) and self.log_period > 0):
-            raise ValueError(f"log_period = {self.log_period!r} s must be > 0.")
+        validate(self)
+
+    @relation
+    def _supply_above_max_pressure(self) -> str | None:
         if self.supply.supply_pressure <= self.params.max_pressure:
-            raise ValueError(
+            return (
                 f"supply pressure {self.supply.supply_pressure:g} Pa must exceed the joints' "
                 f"max_pressure {self.params.max_pressure:g} Pa (gauge)."
             )
-        if saturation_limit(self) < self.params.operating_pressure:
-            raise ValueError(
-                f"the pressure loop's safe limit {saturation_limit(self):g} Pa is below the "
-                f"hand's operating_pressure {self.params.operating_pressure:g} Pa: the joints "
-                "could not reach their upper limits; use faster valves, a faster loop or a "
-                "lower operating pressure."
+        return None
+
+    @relation
+    def _loop_reaches_operating_pressure(self) -> str | None:
+        limit = saturation_limit(self)
+        if limit < self.params.operating_pressure:
+            return (
+                f"the pressure loop's safe limit {limit:g} Pa is below the hand's "
+                f"operating_pressure {self.params.operating_pressure:g} Pa: the joints could not "
+                "reach their upper limits; use faster valves, a faster loop or a lower "
+                "operating pressure."
             )
+        return None
 
 
 #: Chamber sub-steps per 1 ms update (0.5 ms: the fill of a 2.5 ml chamber takes ~25 ms;
@@ -331,12 +356,14 @@ class BCL13Diagram:
         diagram, plant, scene_graph: the Drake objects. hand: BCL13Handles.
         object_body: the grasped object's body (None in free air).
         systems: name -> LeafSystem ("playback", "supervisor", "mapping", "kalman",
-            "pressure_reference", "controller", "chambers", "sensor").
+            "pressure_reference", "controller", "chambers", "sensor", and "handover" with an
+            object).
         loggers: name -> VectorLogSink ("mode", "command", "filtered", "pressure_reference",
             "measured_pressure", "chamber_pressure", "valve_command", "saturated",
             "joint_state" (theta, theta_dot in B order), and "object_state" (q 7, v 6) with an
             object).
         duration: [s] the recording's last sample time.
+        handover: the BCL13Handover of the scene (None in free air).
     """
 
     diagram: Diagram
@@ -347,6 +374,12 @@ class BCL13Diagram:
     systems: dict[str, LeafSystem]
     loggers: dict[str, VectorLogSink]
     duration: float
+    handover: BCL13Handover | None = None
+
+    def port(self, name: str) -> OutputPort:
+        """An exported output port of the diagram by its full name (``PORTS``, e.g.
+        ``"bcl13.joint_state"``)."""
+        return self.diagram.GetOutputPort(name)
 
 
 def saturation_limit(config: BCL13Config) -> float:
@@ -365,70 +398,100 @@ def saturation_limit(config: BCL13Config) -> float:
     )
 
 
-def build_bcl13_diagram(
-    stream: TrackingStream, config: BCL13Config | None = None, meshcat: Meshcat | None = None
-) -> BCL13Diagram:
-    """002 Fig. 5 on the model: ``stream`` -> supervisor -> Table I mapping -> Kalman filter ->
-    pressure references -> 13 pressure loops (Fig. 4) -> BCL-13 (+ a handed-over object)."""
-    cfg = BCL13Config() if config is None else config
-    p = cfg.params
-    n = len(p.stiffness)
-    builder = DiagramBuilder()
+# ---------------------------------------------------------------------------------- building
+
+
+def _add_plant_and_hand(
+    builder: DiagramBuilder, config: BCL13Config, handover: BCL13Handover | None
+) -> tuple[MultibodyPlant, SceneGraph, BCL13Handles, _HandedObject | None]:
+    """The SAP plant with the hand in the grasp pose (and the handed-over object), finalized,
+    the PD actuators' desired state connected (the elastic return's rest)."""
     plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=cfg.time_step, discrete_contact_approximation="sap"),
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
         builder,
     )
     X_WP = RigidTransform(R_WP_GRASP, GRASP_HAND_POSITION)
-    hand = add_bcl13(plant, p, X_WP)
-    object_body = handover = object_instance = None
-    if cfg.grasp_object is not None:
-        X_WO = grasp_object_pose(cfg.grasp_object, p, X_WP, cfg.object_along, cfg.object_gap)
-        # the approach pose: out along the palm normal, where the operator starts
-        X_WA = RigidTransform(
-            X_WO.rotation(), X_WO.translation() + APPROACH_OFFSET * X_WP.rotation().col(0)
-        )
-        X_start = X_WO if cfg.approach_times is None else X_WA
-        object_instance, object_body = add_object(plant, cfg.grasp_object, X_start)
+    hand = add_bcl13(plant, config.params, X_WP)
+    handed = None if handover is None else _add_handed_object(plant, handover, config.params, X_WP)
     plant.Finalize()
-
     builder.Connect(
         builder.AddSystem(ConstantVectorSource(hand.desired_state())).get_output_port(),
         plant.get_desired_state_input_port(hand.model_instance),
     )
-    if object_body is not None:
-        obj = cfg.grasp_object
-        assert obj is not None
-        # rotational gains from the smallest principal moment: explicit damping d h / I < 2
-        # about every axis (the largest moment would make the spin about a thin axis unstable)
-        i_min = float(
-            np.min(object_body.default_rotational_inertia().CalcPrincipalMomentsOfInertia())
-        )
-        k_rot = HANDOVER_STIFFNESS * i_min / obj.mass  # same natural frequency as translation
-        handover = builder.AddSystem(
-            HandoverSpring(
-                object_body.index(),
-                X_WO,
-                obj.mass,
-                plant.gravity_field().gravity_vector(),
-                stiffness=HANDOVER_STIFFNESS,
-                damping=2 * math.sqrt(HANDOVER_STIFFNESS * obj.mass),
-                rotational_stiffness=k_rot,
-                rotational_damping=2 * math.sqrt(k_rot * i_min),
-                release_time=math.inf if cfg.release_time is None else cfg.release_time,
-                approach=None if cfg.approach_times is None else (X_WA, *cfg.approach_times),
-            )
-        )
-        builder.Connect(plant.get_body_poses_output_port(), handover.GetInputPort("body_poses"))
-        builder.Connect(
-            plant.get_body_spatial_velocities_output_port(),
-            handover.GetInputPort("body_spatial_velocities"),
-        )
-        builder.Connect(handover.get_output_port(), plant.get_applied_spatial_force_input_port())
+    return plant, scene_graph, hand, handed
 
-    rec_time = np.asarray(stream.time, dtype=float)
+
+@dataclass(frozen=True)
+class _HandedObject:
+    """The handed-over object in the plant: instance, body, hand-over pose X_WO and approach
+    pose X_WA (out along the palm normal, where the operator starts)."""
+
+    instance: ModelInstanceIndex
+    body: Body
+    X_WO: RigidTransform
+    X_WA: RigidTransform
+
+
+def _add_handed_object(
+    plant: MultibodyPlant, handover: BCL13Handover, params: BCL13Params, X_WP: RigidTransform
+) -> _HandedObject:
+    """The free object of ``handover`` at its hand-over pose (or its approach pose)."""
+    obj = handover.grasp_object
+    X_WO = grasp_object_pose(obj, params, X_WP, handover.object_along, handover.object_gap)
+    X_WA = RigidTransform(
+        X_WO.rotation(), X_WO.translation() + APPROACH_OFFSET * X_WP.rotation().col(0)
+    )
+    X_start = X_WO if handover.approach_times is None else X_WA
+    instance, body = add_object(plant, obj, X_start)
+    return _HandedObject(instance, body, X_WO, X_WA)
+
+
+def _add_operator_hand(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    handover: BCL13Handover,
+    handed: _HandedObject,
+) -> HandoverSpring:
+    """The operator's compliant hold of the object (HANDOVER_STIFFNESS, critically damped)
+    until ``handover.release_time``, driving the plant's applied spatial force."""
+    mass = handover.grasp_object.mass
+    # rotational gains from the smallest principal moment: explicit damping d h / I < 2
+    # about every axis (the largest moment would make the spin about a thin axis unstable)
+    i_min = float(np.min(handed.body.default_rotational_inertia().CalcPrincipalMomentsOfInertia()))
+    k_rot = HANDOVER_STIFFNESS * i_min / mass  # same natural frequency as translation
+    approach = handover.approach_times
+    spring = builder.AddSystem(
+        HandoverSpring(
+            handed.body.index(),
+            handed.X_WO,
+            mass,
+            plant.gravity_field().gravity_vector(),
+            stiffness=HANDOVER_STIFFNESS,
+            damping=2 * math.sqrt(HANDOVER_STIFFNESS * mass),
+            rotational_stiffness=k_rot,
+            rotational_damping=2 * math.sqrt(k_rot * i_min),
+            release_time=math.inf if handover.release_time is None else handover.release_time,
+            approach=None if approach is None else (handed.X_WA, *approach),
+        )
+    )
+    builder.Connect(plant.get_body_poses_output_port(), spring.GetInputPort("body_poses"))
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        spring.GetInputPort("body_spatial_velocities"),
+    )
+    builder.Connect(spring.get_output_port(), plant.get_applied_spatial_force_input_port())
+    return spring
+
+
+def _add_tracking(
+    builder: DiagramBuilder, stream: TrackingStream, config: BCL13Config
+) -> dict[str, LeafSystem]:
+    """Recording playback -> supervisor -> Table I mapping -> Kalman filter (002 §II-B-D,
+    §III-A): "playback", "supervisor", "mapping", "kalman"."""
+    n = len(config.params.stiffness)
     playback = builder.AddSystem(
         SampledPlayback(
-            rec_time,
+            np.asarray(stream.time, dtype=float),
             {
                 "hand_count": np.asarray(stream.hand_count, dtype=float),
                 "confidence": np.asarray(stream.confidence, dtype=float),
@@ -439,15 +502,26 @@ def build_bcl13_diagram(
     supervisor = builder.AddSystem(HandTrackingSupervisor())
     for name in ("hand_count", "confidence", "leap_angles"):
         builder.Connect(playback.channel_port(name), supervisor.GetInputPort(name))
-    mapping_table = JointMapping.from_table(p)
+    table = JointMapping.from_table(config.params)
     mapping = builder.AddSystem(
-        VectorFunction(mapping_table.map, 20, n, "leap_angles", "joint_angle_command")
+        VectorFunction(table.map, 20, n, "leap_angles", "joint_angle_command")
     )
     builder.Connect(supervisor.GetOutputPort("leap_angles"), mapping.get_input_port())
-    dt, sigma2, r = cfg.kalman
+    dt, sigma2, r = config.kalman
     kalman = builder.AddSystem(ConstantVelocityKalmanFilter(n, dt=dt, sigma2=sigma2, R=r))
     builder.Connect(mapping.get_output_port(), kalman.GetInputPort("measurement"))
-    limit = saturation_limit(cfg)
+    return {"playback": playback, "supervisor": supervisor, "mapping": mapping, "kalman": kalman}
+
+
+def _add_pressure_loops(
+    builder: DiagramBuilder, config: BCL13Config, tracking: dict[str, LeafSystem]
+) -> dict[str, LeafSystem]:
+    """Pressure references -> saturation filter + C1 -> valves -> chambers, closed through the
+    pressure sensors (002 Fig. 4, §II-C): "pressure_reference", "controller", "chambers",
+    "sensor"."""
+    p = config.params
+    n = len(p.stiffness)
+    limit = saturation_limit(config)
     reference = builder.AddSystem(
         JointPressureReference(
             p.stiffness,
@@ -460,24 +534,24 @@ def build_bcl13_diagram(
         )
     )
     builder.Connect(
-        kalman.GetOutputPort("filtered_position"),
+        tracking["kalman"].GetOutputPort("filtered_position"),
         reference.GetInputPort("joint_angle_reference"),
     )
-    builder.Connect(supervisor.GetOutputPort("mode"), reference.GetInputPort("mode"))
+    builder.Connect(tracking["supervisor"].GetOutputPort("mode"), reference.GetInputPort("mode"))
     controller = builder.AddSystem(
-        PressureController(dataclasses.replace(cfg.controller, pressure_limit=limit), n)
+        PressureController(dataclasses.replace(config.controller, pressure_limit=limit), n)
     )
     chambers = builder.AddSystem(
         PneumaticChambers(
             p.dead_volume,
             p.torque_per_pressure,
-            cfg.supply,
-            cfg.valve,
+            config.supply,
+            config.valve,
             time_step=CHAMBER_TIME_STEP,
             substeps=CHAMBER_SUBSTEPS,
         )
     )
-    sensor = builder.AddSystem(PressureSensor(cfg.sensor, n, seed=cfg.seed))
+    sensor = builder.AddSystem(PressureSensor(config.sensor, n, seed=config.seed))
     builder.Connect(reference.get_output_port(), controller.get_pressure_reference_input_port())
     builder.Connect(
         sensor.GetOutputPort("measured_pressure"), controller.get_measured_pressure_input_port()
@@ -486,8 +560,24 @@ def build_bcl13_diagram(
         controller.get_valve_command_output_port(), chambers.get_valve_command_input_port()
     )
     builder.Connect(chambers.get_chamber_pressure_output_port(), sensor.get_input_port(0))
-    select = hand.state_selector(plant)  # plant state -> (theta, theta_dot) in B order
-    joint_state = builder.AddSystem(MatrixGain(select))
+    return {
+        "pressure_reference": reference,
+        "controller": controller,
+        "chambers": chambers,
+        "sensor": sensor,
+    }
+
+
+def _connect_chambers_to_plant(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    hand: BCL13Handles,
+    chambers: PneumaticChambers,
+) -> MatrixGain:
+    """Joint angles and rates (B order) into the chambers, their torque kappa p into the hand's
+    actuation; returns the plant state -> (theta, theta_dot) selector."""
+    n = len(hand.joint_names)
+    joint_state = builder.AddSystem(MatrixGain(hand.state_selector(plant)))
     builder.Connect(plant.get_state_output_port(), joint_state.get_input_port())
     demux = builder.AddSystem(Demultiplexer([n, n]))
     builder.Connect(joint_state.get_output_port(), demux.get_input_port())
@@ -497,46 +587,120 @@ def build_bcl13_diagram(
         chambers.get_joint_torque_output_port(),
         plant.get_actuation_input_port(hand.model_instance),
     )
+    return joint_state
 
-    period = cfg.log_period
-    fast = controller.control_period
-    logged = {
-        "mode": (supervisor.GetOutputPort("mode"), period),
-        "command": (mapping.get_output_port(), period),
-        "filtered": (kalman.GetOutputPort("filtered_position"), period),
-        "pressure_reference": (reference.get_output_port(), period),
-        "measured_pressure": (sensor.GetOutputPort("measured_pressure"), period),
-        "chamber_pressure": (chambers.get_chamber_pressure_output_port(), period),
-        "valve_command": (controller.get_valve_command_output_port(), fast),
-        "saturated": (controller.get_saturated_output_port(), period),
-        "joint_state": (joint_state.get_output_port(), period),
+
+def _signals(systems: dict[str, LeafSystem], joint_state: MatrixGain) -> dict[str, OutputPort]:
+    """Logger name -> the output port it samples (and exports as ``bcl13.<port>``)."""
+    controller = systems["controller"]
+    chambers = systems["chambers"]
+    return {
+        "mode": systems["supervisor"].GetOutputPort("mode"),
+        "command": systems["mapping"].get_output_port(),
+        "filtered": systems["kalman"].GetOutputPort("filtered_position"),
+        "pressure_reference": systems["pressure_reference"].get_output_port(),
+        "measured_pressure": systems["sensor"].GetOutputPort("measured_pressure"),
+        "chamber_pressure": chambers.get_chamber_pressure_output_port(),
+        "valve_command": controller.get_valve_command_output_port(),
+        "saturated": controller.get_saturated_output_port(),
+        "joint_state": joint_state.get_output_port(),
     }
-    if object_instance is not None:
-        logged["object_state"] = (plant.get_state_output_port(object_instance), period)
-    loggers = {
-        name: LogVectorOutput(port, builder, publish_period=rate)
-        for name, (port, rate) in logged.items()
+
+
+#: Logger name -> exported port name of the hand's signals (``PORTS``).
+_EXPORTED = {
+    "mode": "bcl13.mode",
+    "command": "bcl13.joint_angle_command",
+    "filtered": "bcl13.filtered_joint_angle",
+    "pressure_reference": "bcl13.pressure_reference",
+    "measured_pressure": "bcl13.measured_pressure",
+    "chamber_pressure": "bcl13.chamber_pressure",
+    "valve_command": "bcl13.valve_command",
+    "saturated": "bcl13.saturated",
+    "joint_state": "bcl13.joint_state",
+}
+
+
+def _add_loggers(
+    builder: DiagramBuilder,
+    signals: dict[str, OutputPort],
+    config: BCL13Config,
+    control_period: float,
+    object_state: OutputPort | None,
+) -> dict[str, VectorLogSink]:
+    """A VectorLogSink per signal at ``config.log_period`` (the valve commands at the
+    controller's ``control_period`` [s]), and "object_state" with an object."""
+    rates = {name: config.log_period for name in signals}
+    rates["valve_command"] = control_period
+    ports = dict(signals)
+    if object_state is not None:
+        ports["object_state"] = object_state
+        rates["object_state"] = config.log_period
+    return {
+        name: LogVectorOutput(port, builder, publish_period=rates[name])
+        for name, port in ports.items()
     }
+
+
+def _export_ports(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    signals: dict[str, OutputPort],
+    chambers: PneumaticChambers,
+) -> None:
+    """The ``PORTS``: the hand's signals under ``bcl13.``, the scene's plant state and contact
+    results."""
+    for name, port in signals.items():
+        builder.ExportOutput(port, _EXPORTED[name])
+    builder.ExportOutput(chambers.get_joint_torque_output_port(), "bcl13.joint_torque")
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_contact_results_output_port(), "contact_results")
+
+
+def build_bcl13_diagram(
+    stream: TrackingStream,
+    config: BCL13Config | None = None,
+    handover: BCL13Handover | None = None,
+    meshcat: Meshcat | None = None,
+) -> BCL13Diagram:
+    """002 Fig. 5 on the model: ``stream`` -> supervisor -> Table I mapping -> Kalman filter ->
+    pressure references -> 13 pressure loops (Fig. 4) -> BCL-13, around the object of
+    ``handover`` (None: free air), optionally visualised in ``meshcat``."""
+    cfg = BCL13Config() if config is None else config
+    if not isinstance(cfg, BCL13Config):
+        raise ValueError(f"config = {type(cfg).__name__} must be a BCL13Config.")
+    if handover is not None and not isinstance(handover, BCL13Handover):
+        raise ValueError(f"handover = {type(handover).__name__} must be a BCL13Handover or None.")
+    builder = DiagramBuilder()
+    plant, scene_graph, hand, handed = _add_plant_and_hand(builder, cfg, handover)
+    systems: dict[str, LeafSystem] = {}
+    if handed is not None:
+        assert handover is not None
+        spring = _add_operator_hand(builder, plant, handover, handed)
+    systems.update(_add_tracking(builder, stream, cfg))
+    systems.update(_add_pressure_loops(builder, cfg, systems))
+    chambers = systems["chambers"]
+    assert isinstance(chambers, PneumaticChambers)
+    joint_state = _connect_chambers_to_plant(builder, plant, hand, chambers)
+    signals = _signals(systems, joint_state)
+    object_state = None if handed is None else plant.get_state_output_port(handed.instance)
+    control_period = systems["controller"].control_period  # type: ignore[attr-defined]
+    loggers = _add_loggers(builder, signals, cfg, control_period, object_state)
+    _export_ports(builder, plant, signals, chambers)
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     diagram = builder.Build()
-    systems = {
-        "playback": playback,
-        "supervisor": supervisor,
-        "mapping": mapping,
-        "kalman": kalman,
-        "pressure_reference": reference,
-        "controller": controller,
-        "chambers": chambers,
-        "sensor": sensor,
-    }
+    diagram.set_name("bcl13")
+    if handed is not None:
+        systems["handover"] = spring
     return BCL13Diagram(
         diagram=diagram,
         plant=plant,
         scene_graph=scene_graph,
         hand=hand,
-        object_body=object_body,
+        object_body=None if handed is None else handed.body,
         systems=systems,
         loggers=loggers,
-        duration=float(rec_time[-1]),
+        duration=float(np.asarray(stream.time, dtype=float)[-1]),
+        handover=handover,
     )

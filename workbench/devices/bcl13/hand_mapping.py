@@ -2,32 +2,16 @@
 
 Table I pairs each of the 23 human DOFs (H-1..H-23) with the Leap DOF that tracks it (L-1..L-20,
 or none) and the BCL-13 joint it drives (B-1..B-13, or none). :data:`TABLE_I` is that table as
-printed (the paper prints "L4", "L5" and "L13" without the hyphen; they are written "L-4", "L-5",
-"L-13" here). The whole mapping is driven by the table: one linear map per row that has both a
-Leap and a BCL DOF, from the Leap angle range [leap_lo, leap_hi] to the robot joint range
-[b_lo, b_hi], clipped to the robot range (the real hand's joints cannot go further).
+printed ("L4", "L5", "L13" written "L-4", "L-5", "L-13"). Each row with both a Leap and a BCL DOF
+is one linear map from the Leap range [leap_lo, leap_hi] to the joint range [b_lo, b_hi], clipped
+to the joint range: 13 rows are mapped (the 12 bending joints and the thumb opposition B-13 from
+L-4); the MCP abductions L-8, L-12 and the little finger L-16..L-20 are dropped (:func:`dropped`).
 
-* 13 rows are mapped: the 12 bending joints (B-1..B-12 from L-1..L-3, L-5..L-7, L-9..L-11,
-  L-13..L-15) and the thumb opposition B-13 from L-4 (002 §II-B: "the BCL-13 captured 12 DOFs in
-  the bending joints except for the reduced little finger. One thumb opposition DOF in the palm
-  can enable the thumb opposability").
-* Dropped Leap DOFs (:func:`dropped`): the MCP abductions L-8, L-12 (rows 9, 13) and the whole
-  little finger L-16..L-20 (rows 17-21). H-5, H-22, H-23 have no Leap DOF (rows 5, 22, 23).
-
-Angles: the Leap DOFs' convention of :mod:`workbench.devices.bcl13.params.hand_kinematics` (flexion
-and
-opposition positive, 0 the flat hand) and the BCL-13 joint angles of
-:mod:`workbench.devices.bcl13.params.hand` / ``urdf/bcl13`` (0 the straight finger). The default
-Leap ranges
-are the human ranges of ``LEAP_DOFS`` from the flat hand on (lower bound max(lower, 0)): the
-soft joints only flex (``BCL13Params.lower`` = 0), so a straight human joint maps to a straight
-robot joint and hyperextension clips to it, instead of a flat hand bending the robot by
-upper x 20 deg / 110 deg = 16 deg at the MCPs. :meth:`JointMapping.calibrated` replaces them
-with the 1st/99th percentiles a user's calibration recording reaches (each person's range
-differs, and the Leap's noise makes the raw min/max unreliable, 002 §III-A).
-
-Missing tracking (NaN in a Leap channel) gives NaN in the B joint it drives: dropouts pass
-through to the filter downstream (002 §III-A's Kalman filter), nothing is invented here.
+Angles: Leap DOFs as :mod:`workbench.devices.bcl13.params.hand_kinematics` (flexion positive, 0
+the flat hand), joints as :mod:`workbench.devices.bcl13.params.hand` (0 the straight finger).
+The default Leap ranges start at the flat hand (lower bound max(lower, 0)); a calibration
+recording replaces them (:meth:`JointMapping.calibrated`). NaN in a Leap channel gives NaN in
+the joint it drives. Why these choices: ``urdf/bcl13/README.md``, "Table I mapping".
 """
 
 from __future__ import annotations
@@ -38,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from workbench.core.quantity import REQUIRED, relation, validate, vector
 from workbench.devices.bcl13.params.hand import (
     FINGER_OF_JOINT,
     JOINT_COUNT,
@@ -137,49 +122,58 @@ class JointMapping:
     [b_lo[i], b_hi[i]] [rad]. Build the default with :meth:`from_table`.
     """
 
-    leap_columns: tuple[int, ...]
-    leap_lo: tuple[float, ...]
-    leap_hi: tuple[float, ...]
-    b_lo: tuple[float, ...]
-    b_hi: tuple[float, ...]
+    leap_columns: tuple[int, ...] = vector(
+        REQUIRED,
+        unit="",
+        length=JOINT_COUNT,
+        low=0,
+        high=LEAP_COUNT - 1,
+        integer=True,
+        source="002 Table I (mapped_leap_columns)",
+    )
+    leap_lo: tuple[float, ...] = vector(
+        REQUIRED,
+        unit="rad",
+        length=JOINT_COUNT,
+        source="LEAP_DOFS from the flat hand on, or a calibration recording's percentiles",
+    )
+    leap_hi: tuple[float, ...] = vector(
+        REQUIRED,
+        unit="rad",
+        length=JOINT_COUNT,
+        source="LEAP_DOFS, or a calibration recording's percentiles",
+    )
+    b_lo: tuple[float, ...] = vector(
+        REQUIRED,
+        unit="rad",
+        length=JOINT_COUNT,
+        source="BCL13Params.lower",
+    )
+    b_hi: tuple[float, ...] = vector(
+        REQUIRED,
+        unit="rad",
+        length=JOINT_COUNT,
+        source="BCL13Params.upper",
+    )
 
     def __post_init__(self) -> None:
-        for name in ("leap_columns", "leap_lo", "leap_hi", "b_lo", "b_hi"):
-            value = getattr(self, name)
-            if len(value) != JOINT_COUNT:
-                raise ValueError(
-                    f"JointMapping.{name} has {len(value)} entries; expected {JOINT_COUNT} "
-                    "(one per BCL-13 joint B-1 .. B-13)."
-                )
-        for label, col, llo, lhi, blo, bhi in zip(
-            joint_labels(),
-            self.leap_columns,
-            self.leap_lo,
-            self.leap_hi,
-            self.b_lo,
-            self.b_hi,
-            strict=True,
+        validate(self)
+
+    @relation
+    def _ranges_increase(self) -> str | None:
+        for label, llo, lhi, blo, bhi in zip(
+            joint_labels(), self.leap_lo, self.leap_hi, self.b_lo, self.b_hi, strict=True
         ):
-            if not 0 <= col < LEAP_COUNT:
-                raise ValueError(
-                    f"JointMapping: {label} reads Leap column {col}; expected 0 .. "
-                    f"{LEAP_COUNT - 1}."
-                )
-            if not (math.isfinite(llo) and math.isfinite(lhi) and llo < lhi):
-                raise ValueError(
-                    f"JointMapping: {label}'s Leap range [{llo}, {lhi}] rad must be finite "
-                    "with lower < upper."
-                )
-            if not (math.isfinite(blo) and math.isfinite(bhi) and blo < bhi):
-                raise ValueError(
-                    f"JointMapping: {label}'s joint range [{blo}, {bhi}] rad must be finite "
-                    "with lower < upper."
-                )
+            if not llo < lhi:
+                return f"{label}'s Leap range [{llo}, {lhi}] rad must have lower < upper."
+            if not blo < bhi:
+                return f"{label}'s joint range [{blo}, {bhi}] rad must have lower < upper."
+        return None
 
     @classmethod
     def from_table(cls, params: BCL13Params | None = None) -> JointMapping:
         """The mapping of :data:`TABLE_I` with the human Leap ranges (``LEAP_DOFS``, from the
-        flat hand on: lower bound max(lower, 0), module docstring) and the joint limits of
+        flat hand on: lower bound max(lower, 0)) and the joint limits of
         ``params`` (default :class:`BCL13Params`)."""
         dofs = bcl_dofs(params)
         cols = mapped_leap_columns()

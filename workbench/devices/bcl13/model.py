@@ -3,44 +3,19 @@
 The URDF is generated from :class:`~workbench.devices.bcl13.params.hand.BCL13Params`
 (``python -m workbench.devices.bcl13.model`` rewrites it) and committed;
 ``tests/bcl13/test_bcl13_model.py`` checks the committed file equals :func:`bcl13_urdf`.
+Frames and structure in full: ``urdf/bcl13/README.md``, "Frames (monogram notation) and
+structure".
 
-Palm frame **P** (monogram notation; the root link ``palm``, welded by the caller):
-
-* origin at the wrist: the centre of the palm box's proximal face;
-* +z from the wrist toward the finger bases (the palm's long axis);
-* +x the palm normal, out of the palm's front face, the side the fingers curl toward;
-* +y across the palm toward the thumb side (so P is right-handed: x = y cross z).
-
-The palm is the box x in [-t/2, t/2], y in [-w/2, w/2], z in [0, L] (t, w, L = palm_thickness,
-palm_width, palm_length); its front face is x = +t/2.
-
-Fingers (index, middle, ring; B-4..B-12): the proximal joint sits at (0, y_f, L) with y_f =
-+s, 0, -s (s = finger_spacing), the next joints at (0, 0, l_k) of the previous link, every axis
-+y of its parent: at q = 0 a finger points along +z and q > 0 flexes it toward +x
-(R_y(q) z = (sin q, 0, cos q)). Link frames ``{finger}_link{1,2,3}`` have their origin on their
-joint axis and z along the link; the fingertip frame ``{finger}_tip`` is at (0, 0, l_3) of link 3.
-
-Thumb (B-13, then B-1..B-3): the opposition joint ``B13_thumb_opposition`` sits beside the
-palm's thumb-side edge, on its mid-plane, at (0, w/2 + r_thumb + 1 mm, thumb_base_z), so the
-resting thumb lies beside the palm, clear of its face (where an object is held). Its axis is
--(1, -1, 1)/sqrt(3) of P: 120 deg about it (the upper limit) maps z -> x, x -> -y, y -> -z, so
-the thumb, along +z at rest, swings out of the palm plane on a cone and at full opposition
-points along the palm normal +x (palmar abduction with pronation). ``thumb_base`` is a 20 mm
-knuckle along the thumb; B-1..B-3 follow along its +z with oblique flexion axes (2, 1, 0)/sqrt(5)
-of their frames (ASSUMPTION, like the human thumb's): at rest the thumb flexes across the front
-of the palm, fully opposed toward the fingertips and the index, (0, -1, 2) of P, where its tip
-meets the flexed index and middle tips: the common workspace of 002 §II-A.
-
-Joints and actuators (B order, :func:`joint_names`, :func:`actuator_names`): every joint revolute
-with the params' limits and viscous ``damping`` (Drake applies it implicitly); one actuator per
-joint whose input is the joint torque [N m] (pneumatic torque kappa p **plus** the elastic
-return -k (theta - rest): the elastic term is not in the model file, URDF has no joint spring),
-effort limit kappa * max_pressure, **no PD gains**, no rotor inertia.
-
-Geometry: each link is a capsule of the link's radius (point contact, friction ``friction`` of
-silicone); proximal and middle capsules span joint to joint, the distal capsule ends at the
-fingertip; the palm is a box. Adjacent links overlap at the joints (Drake filters contact between
-a body and its parent).
+* Palm frame **P** (root link ``palm``): origin at the wrist, +z toward the finger bases, +x the
+  palm normal (the side the fingers curl toward), +y toward the thumb side; the palm is the box
+  x in [-t/2, t/2], y in [-w/2, w/2], z in [0, L] (palm_thickness, palm_width, palm_length).
+* Fingers (B-4..B-12): proximal joints at (0, +s / 0 / -s, L) (s = finger_spacing), the next at
+  (0, 0, l_k) of the previous link, every axis +y of its parent (q > 0 flexes +z toward +x).
+* Thumb (B-13, then B-1..B-3): the opposition joint beside the palm's thumb-side edge, axis
+  -(1, -1, 1)/sqrt(3) of P; B-1..B-3 with oblique flexion axes (2, 1, 0)/sqrt(5) (ASSUMPTION).
+* Joints revolute with the params' limits and viscous damping; one actuator per joint whose
+  input is the joint torque [N m] (kappa p plus the elastic return, which URDF cannot express),
+  effort kappa * max_pressure, no PD gains. Capsule links and a box palm (point contact).
 """
 
 from __future__ import annotations

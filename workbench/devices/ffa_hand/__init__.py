@@ -1,10 +1,12 @@
 """The sensorised fabric pneumatic hand (000): five fabric finger actuators, 5 x 4 taxels.
 
 Public API: :mod:`.diagram` (``add_ffa_hand``, ``wire_ffa_hand``, ``build_ffa_hand_diagram``,
-``FFAHandConfig``), the single finger (:mod:`.finger_diagram`), the characterisation,
-grasp-and-lift and dataset rigs (:mod:`.rigs`), the grip dataset and the grip-state networks
-(:mod:`.grip_dataset`, :mod:`.grip_networks`, :mod:`.grip_training`). Sources and assumptions:
-``urdf/ffa_hand/README.md``.
+``FFAHandConfig``; ports ``ffa_hand.*``), the single finger (:mod:`.finger_diagram`), the
+characterisation, grasp-and-lift and dataset rigs (:mod:`.rigs`), the grip dataset
+(:mod:`.grip_dataset`, :mod:`.grip_dataset_writer`), the grip-state protocol (:mod:`.grip_protocol`,
+:mod:`.grip_pairs`, :mod:`.grip_scoring`), the networks (:mod:`.grip_networks`,
+:mod:`.grip_training`, :mod:`.grip_study`) and the figures (:mod:`.figures`). Sources and
+assumptions: ``urdf/ffa_hand/README.md``.
 """
 
 from __future__ import annotations

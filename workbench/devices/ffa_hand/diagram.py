@@ -2,63 +2,20 @@
 taxel arrays.
 
 ``add_ffa_hand`` puts the generated hand (:mod:`workbench.devices.ffa_hand.model`) into a plant,
-welded to a parent frame; ``wire_ffa_hand`` adds, once the plant is finalised,
+welded to a parent frame, with a collision pad on every taxel; ``wire_ffa_hand`` adds, once the
+plant is finalised,
 
     valve schedule -> 5 inlet/exhaust valve pairs -> 5 chambers -> FFABendingTorque -> plant
                                       plant state -> (sum theta_f, sum theta_dot_f) per finger --'
     plant contact results + body poses -> TaxelArray (5 x 4 taxels, 100 Hz)
 
-**Regulated supply, not a pressure loop.** 000 §Data Collection varies "the supplied pneumatic
-pressure" (50, 80, 120 kPa): a regulator sets the supply and the hand's valves simply open. Here
-the :class:`~workbench.physics.pneumatics.PneumaticSupply` is at the trial pressure and each
-active finger's inlet valve opens at ``inflate_time`` and stays open, its exhaust shut;
-before, every finger is vented (exhaust open), and inactive fingers stay vented, at 0 kPa
-(gauge). The chamber
-then rises along the ISO 6358 flow law of
-:class:`~workbench.physics.pneumatic_chamber.PneumaticChambers` toward the supply; it rises above it
-only while a finger's volume shrinks (the backing layer straightening it beyond 75 kPa, or an
-object pushing it open), by the compression the open inlet vents back (7.7 Pa at 80 kPa without
-contact, ``tests/ffa_hand/test_ffa_hand.py``); no overshoot of a loop to bound, unlike the on/off
-loop of
-:mod:`workbench.devices.ffa_hand.finger_diagram`.
-
-**Chamber coupling** as in :mod:`workbench.devices.ffa_hand.finger_diagram` (virtual work, exact
-below the
-backing layer's onset p_s; above it the torque's pressure slope kappa - beta theta is lower than
-the kappa the volume law uses, the stiffening being the backing's, not a volume change): finger
-f's chamber sees Sigma_f = sum_k theta_fk and V_f = V0 + kappa Sigma_f; each segment gets
-kappa p_f - beta (p_f - p_s)_+ theta_fk from
-:class:`~workbench.devices.ffa_hand.systems.ffa_actuator.FFABendingTorque` plus the elastic return
--k (theta - theta_0) as Drake's implicit PD actuator (Kp = k, Kd = 0, desired theta_0), with the
-URDF's viscous damping.
-
-**Taxels** (000 Fig. 4; :mod:`workbench.devices.ffa_hand.params.taxels`). One array of 4 taxels (7 x
-7 mm, 4 mm
-gaps, 40 mm long) per finger, on the flexion-side face (+x of the segment frame, toward the
-object) of two adjacent segments k, k + 1 (``FFAHandConfig.taxel_segment`` = k; ASSUMPTION, default
-the middle of the finger, k = N // 2: 000 says the arrays are "embedded in each finger" without a
-position, and the model's fingers meet 50-90 mm objects mid-finger). The 40 mm array is longer
-than one 25 mm segment, so it is two halves of 2 taxels, one per segment: the proximal half
-centred s = fold base / 2 - pitch = 12.5 - 11 = 1.5 mm distal of segment k's middle, the distal
-half s proximal of segment k + 1's middle, so that on the straight finger the four centres keep
-the 11 mm pitch (taxels 2 to 3, across the joint: 25 - 2 (5.5 + s) = 11 mm; :func:`half_shift`).
-
-**Taxel pads in contact.** Point contact reports one point per pair of touching geometries; on a
-32 mm wide segment box that point lands anywhere on the face, mostly outside the 7 mm squares,
-and the taxels would read nothing. Each taxel is therefore its own collision geometry: a
-7 x 7 mm square pad ``TAXEL_PAD_THICKNESS`` thick on the segment's face, proud of it by
-``TAXEL_PAD_PROUD`` (the sensor laminate of 000 Fig. 4: electrodes, piezoresistive fabric and
-cover sheets on the fabric finger), with the fabric's friction. An object pressing on a taxel
-then touches its pad, and the pad's contact point lies in the taxel's square; loads on the
-finger between taxels go to the segment box and are not read, as on the real array. The pad
-frame S sits on the pads' outer surface. (Hydroelastic pads would spread the load over the
-footprint, but cost 3-5x the trial time: measured 7.7 - 16 s per trial against 3-4 s.)
-
-The :class:`TaxelArray` therefore
-holds 10 two-taxel arrays; its finger-major output (half h of finger f at 2 (2 f + h) ..) is the
-20-vector finger f, taxel i at 4 f + i, proximal first. Pad frame S on segment B: z_S = +x_B
-(outward normal), x_S = +z_B (toward the tip), y_S = z_S x x_S = -y_B, origin on the pads'
-outer surface.
+A regulator sets the supply (000 varies "the supplied pneumatic pressure": 50, 80, 120 kPa) and
+the active fingers' inlets open at ``inflate_time`` (no pressure loop); each finger's chamber
+sees V_f = V0 + kappa sum_k theta_fk (virtual work), each segment the torque of
+:class:`~workbench.devices.ffa_hand.systems.ffa_actuator.FFABendingTorque` plus the implicit
+elastic return. :func:`build_ffa_hand_diagram` exports the hand's signals as
+``ffa_hand.<name>`` (:data:`PORTS`). Pneumatics, chamber coupling, the taxel layout and pads:
+``urdf/ffa_hand/README.md``, "Hand diagram".
 """
 
 from __future__ import annotations
@@ -100,6 +57,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.core.models import make_parser
+from workbench.core.quantity import count, flag, part, quantity, relation, validate, vector
 from workbench.devices.ffa_hand.model import (
     actuator_names,
     ffa_hand_urdf,
@@ -117,6 +75,7 @@ from workbench.physics.pneumatics import PneumaticSupply, SolenoidValve
 __all__ = [
     "CHAMBER_TIME_STEP",
     "DIGIT_NAMES",
+    "PORTS",
     "TAXEL_PAD_PROUD",
     "TAXEL_PAD_THICKNESS",
     "FFAHandConfig",
@@ -140,10 +99,10 @@ DIGIT_NAMES: tuple[str, ...] = tuple(d for d, _ in DIGITS)
 CHAMBER_TIME_STEP = 1e-3
 CHAMBER_SUBSTEPS = 1
 #: [m] thickness of each taxel's collision pad, and how far it stands proud of the segment face
-#: (ASSUMPTION: a ~1 mm sensor laminate; module docstring).
+#: (ASSUMPTION: a ~1 mm sensor laminate; README "Hand diagram").
 TAXEL_PAD_THICKNESS = 2e-3
 TAXEL_PAD_PROUD = 1e-3
-#: R_BS of a pad frame S in its segment B: x_S = z_B, y_S = -y_B, z_S = x_B (module docstring).
+#: R_BS of a pad frame S in its segment B: x_S = z_B, y_S = -y_B, z_S = x_B (README "Hand diagram").
 _R_BS = RotationMatrix(np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]]))
 
 
@@ -164,58 +123,82 @@ class FFAHandConfig:
         taxels: the read-out of every taxel (``num_taxels`` must be 4: the 000 array).
         seed: integer >= 0 seeding the taxel noise.
         taxel_segment: 1-based segment carrying the proximal half of each array, thumb ..
-            little; None: the middle, N // 2 (module docstring). Each must be in 1 .. N - 1.
+            little; None: the middle, N // 2 (README "Hand diagram"). Each must be in 1 .. N - 1.
         supply_input: the regulator's set point is an input (``FFAHandHandles.supply_pressure``
             port, [Pa gauge], e.g. a feedback supervisor's) instead of ``supply_pressure``.
     """
 
-    params: FFAHandParams = field(default_factory=FFAHandParams)
-    supply_pressure: float = 120e3
+    params: FFAHandParams = part(FFAHandParams, source="FFAHandParams")
+    supply_pressure: float = quantity(
+        120e3, unit="Pa", low=0.0, low_open=True,
+        source="000 §Data Collection Experiments: 50, 80 and 120 kPa (at most FFAParams."
+        "max_pressure)",
+    )  # fmt: skip
     active_digits: tuple[str, ...] = DIGIT_NAMES
-    inflate_time: float = 0.0
-    dead_volume: float = 20e-6
-    valve: SolenoidValve = field(default_factory=SolenoidValve)
-    taxels: TaxelArrayParams = field(default_factory=TaxelArrayParams)
-    seed: int = 0
-    taxel_segment: tuple[int, ...] | None = None
-    supply_input: bool = False
+    inflate_time: float = quantity(
+        0.0, unit="s", low=0.0, source="ASSUMPTION: the valves open at the start"
+    )
+    dead_volume: float = quantity(
+        20e-6, unit="m^3", low=0.0, high=1e-3, low_open=True,
+        source="ASSUMPTION: 20 ml chamber + tube (FFAFingerConfig.dead_volume)",
+    )  # fmt: skip
+    valve: SolenoidValve = part(SolenoidValve, source="SolenoidValve")
+    taxels: TaxelArrayParams = part(TaxelArrayParams, source="000 Fig. 4")
+    seed: int = count(0, low=0, high=2**63 - 1, source="the run's seed (the taxels' noise)")
+    taxel_segment: tuple[int, ...] | None = vector(
+        None, unit="", length=len(DIGITS), integer=True, low=1, optional=True,
+        source="ASSUMPTION: None, the middle of each finger (N // 2; README 'Hand diagram')",
+    )  # fmt: skip
+    supply_input: bool = flag(False, source="a fixed regulator set point (000)")
 
     def __post_init__(self) -> None:
-        if not isinstance(self.params, FFAHandParams):
-            raise ValueError(f"params = {self.params!r} must be an FFAHandParams.")
+        validate(self)
+
+    @relation
+    def _supply_in_data_range(self) -> str | None:
+        """The supply lies in the FFA's data range, (0, max_pressure]."""
         pmax = self.params.ffa.max_pressure
-        p = self.supply_pressure
-        if not (isinstance(p, (int, float)) and math.isfinite(p) and 0.0 < p <= pmax):
-            raise ValueError(
-                f"supply_pressure = {p!r} Pa must be in (0, {pmax:g}] Pa (0-{pmax / 1e3:g} kPa "
-                "gauge, the FFA's data range)."
+        if self.supply_pressure > pmax:
+            return (
+                f"supply_pressure = {self.supply_pressure!r} Pa must be in (0, {pmax:g}] Pa "
+                f"(0-{pmax / 1e3:g} kPa gauge, the FFA's data range)."
             )
+        return None
+
+    @relation
+    def _digits_known(self) -> str | None:
+        """``active_digits`` are distinct digit names."""
         digits = tuple(self.active_digits)
-        unknown = [d for d in digits if d not in DIGIT_NAMES]
-        if unknown or len(set(digits)) != len(digits):
-            raise ValueError(
+        if [d for d in digits if d not in DIGIT_NAMES] or len(set(digits)) != len(digits):
+            return (
                 f"active_digits = {self.active_digits!r} must be distinct names among "
                 f"{DIGIT_NAMES}."
             )
-        object.__setattr__(self, "active_digits", digits)
-        if not (math.isfinite(self.inflate_time) and self.inflate_time >= 0.0):
-            raise ValueError(f"inflate_time = {self.inflate_time!r} s must be finite and >= 0.")
-        if not (math.isfinite(self.dead_volume) and 0.0 < self.dead_volume <= 1e-3):
-            raise ValueError(f"dead_volume = {self.dead_volume!r} m^3 must be in (0, 1e-3].")
-        if not isinstance(self.taxels, TaxelArrayParams) or self.taxels.num_taxels != 4:
-            raise ValueError(
-                f"taxels = {self.taxels!r} must be a TaxelArrayParams with num_taxels = 4 (000: "
-                "four taxels per finger)."
+        return None
+
+    @relation
+    def _four_taxels(self) -> str | None:
+        """Four taxels per array (000)."""
+        if self.taxels.num_taxels != 4:
+            return (
+                f"taxels.num_taxels = {self.taxels.num_taxels!r} must be 4 (000: four taxels "
+                "per finger)."
             )
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"seed = {self.seed!r} must be an integer >= 0.")
-        object.__setattr__(self, "taxel_segment", taxel_segments(self.params, self.taxel_segment))
+        return None
+
+    @relation
+    def _segments_fit(self) -> str | None:
+        """Each array spans two segments of its finger (:func:`taxel_segments`)."""
+        try:
+            taxel_segments(self.params, self.taxel_segment)
+        except ValueError as err:
+            return str(err)
+        return None
 
     @property
     def taxel_segments(self) -> tuple[int, ...]:
         """The 1-based proximal segment of each finger's array, thumb .. little."""
-        assert self.taxel_segment is not None
-        return self.taxel_segment
+        return taxel_segments(self.params, self.taxel_segment)
 
     @property
     def supply(self) -> PneumaticSupply:
@@ -264,7 +247,7 @@ def add_ffa_hand(
     taxels: TaxelArrayParams | None = None,
 ) -> ModelInstanceIndex:
     """Add the hand, its palm frame P welded to ``parent_frame`` at ``X_parent_P`` (before
-    Finalize), with a collision pad on every taxel (module docstring; ``taxel_segment`` and
+    Finalize), with a collision pad on every taxel (README "Hand diagram"; ``taxel_segment`` and
     ``taxels`` as :class:`FFAHandConfig`, which :func:`wire_ffa_hand` checks). Joints start at
     ``initial_angle`` [rad] each (default the rest angle theta_0); every actuator gets the
     elastic-return PD gains (Kp = k, Kd = 0)."""
@@ -327,7 +310,7 @@ def taxel_segments(
 
 def half_shift(params: FFAHandParams, taxels: TaxelArrayParams) -> float:
     """[m] s = fold base / 2 - taxel pitch: each half array's offset from its segment's middle
-    toward the joint that keeps the pitch across it (module docstring); ValueError if < 0 (the
+    toward the joint that keeps the pitch across it (README "Hand diagram"); ValueError if < 0 (the
     halves would not fit their segments)."""
     s = params.ffa.fold_base / 2 - taxels.pitch
     if s < 0.0 or 2 * (s + taxels.pitch) + taxels.side > 2 * params.ffa.fold_base:
@@ -377,7 +360,7 @@ def wire_ffa_hand(
     instance: ModelInstanceIndex,
     config: FFAHandConfig | None = None,
 ) -> FFAHandHandles:
-    """Connect the hand's pneumatics and taxels (module docstring) to the finalised ``plant``."""
+    """Connect the pneumatics and taxels (README "Hand diagram") to the finalised ``plant``."""
     cfg = FFAHandConfig() if config is None else config
     if not plant.is_finalized():
         raise ValueError("wire_ffa_hand needs the finalised plant (call plant.Finalize()).")
@@ -480,6 +463,17 @@ def wire_ffa_hand(
 
 #: [m] height of the palm origin above the world origin in the default build.
 DEFAULT_PALM_HEIGHT = 0.3
+#: The exported output ports of :func:`build_ffa_hand_diagram` (``FFAHandDiagram.port``); with
+#: ``FFAHandConfig.supply_input`` it also exports the input port "ffa_hand.supply_pressure".
+PORTS = (
+    "ffa_hand.chamber_pressure",
+    "ffa_hand.taxel_voltage",
+    "ffa_hand.taxel_load",
+    "ffa_hand.finger_angle",
+    "ffa_hand.valve_command",
+    "plant_state",
+    "contact_results",
+)
 
 
 @dataclass(frozen=True)
@@ -497,6 +491,11 @@ class FFAHandDiagram:
     hand: FFAHandHandles
     config: FFAHandConfig
     visualizer: MeshcatVisualizer | None = None
+
+    def port(self, name: str) -> OutputPort:
+        """An exported output port by its full name (:data:`PORTS`, e.g.
+        ``"ffa_hand.taxel_voltage"``)."""
+        return self.diagram.GetOutputPort(name)
 
 
 def build_ffa_hand_diagram(
@@ -518,6 +517,18 @@ def build_ffa_hand_diagram(
     )
     plant.Finalize()
     hand = wire_ffa_hand(builder, plant, instance, cfg)
+    for port, name in (
+        (hand.chamber_pressure, "ffa_hand.chamber_pressure"),
+        (hand.taxel_voltage, "ffa_hand.taxel_voltage"),
+        (hand.taxel_load, "ffa_hand.taxel_load"),
+        (hand.finger_angle, "ffa_hand.finger_angle"),
+        (hand.valve_command, "ffa_hand.valve_command"),
+        (plant.get_state_output_port(), "plant_state"),
+        (plant.get_contact_results_output_port(), "contact_results"),
+    ):
+        builder.ExportOutput(port, name)
+    if hand.supply_pressure is not None:
+        builder.ExportInput(hand.supply_pressure, "ffa_hand.supply_pressure")
     visualizer = (
         None if meshcat is None else MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     )

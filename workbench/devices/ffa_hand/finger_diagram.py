@@ -2,47 +2,18 @@
 
 The rig of 000 §Performance (Fig. 2) clamps one FFA horizontally and photographs the tip line at
 each pressure. ``build_ffa_finger_diagram`` puts the URDF chain of
-:func:`workbench.devices.ffa_hand.finger_model.ffa_urdf` on a fixture and closes the pneumatic loop
-of
-:mod:`workbench.physics.pneumatics` around it:
+:func:`workbench.devices.ffa_hand.finger_model.ffa_urdf` on a fixture and closes the pneumatic
+loop of :mod:`workbench.physics.pneumatics` around it:
 
     pressure schedule (piecewise constant) -> saturation filter + C1 -> inlet/exhaust valves
       -> chamber -> FFABendingTorque -> plant
                  ^-- pressure sensor <--'   plant state -> (sum theta, sum theta_dot) -> chamber
 
-**Chamber coupling (virtual work).** The FFA has one bladder for all N segments, so the chamber
-is one channel of :class:`~workbench.physics.pneumatic_chamber.PneumaticChambers` whose
-``joint_angle`` input is the summed segment angle Sigma = sum_k theta_k (= the tip-line angle).
-The pneumatic torque on each segment is kappa p (kappa per segment,
-:mod:`workbench.devices.ffa_hand.params.actuator`),
-so a virtual displacement does work sum_k kappa p dtheta_k = kappa p dSigma, and this must equal
-p dV. Hence
-
-    V = V0 + kappa_total Sigma,   kappa_total = dV/dSigma = kappa
-
-(the per-segment kappa, since the input is the *sum*; equivalently V = V0 + N kappa mean(theta)).
-The backing-layer torque -beta (p - p_s)_+ theta is the stiffening of the backing, not a volume
-change, and does no pneumatic work. The chamber's own ``joint_torque`` output (kappa p on Sigma)
-is therefore not used; :class:`~workbench.devices.ffa_hand.systems.ffa_actuator.FFABendingTorque`
-turns the
-chamber pressure into the segment torques kappa p - beta (p - p_s)_+ theta_k, and each joint's
-actuator is PD-controlled (Kp = k, Kd = 0, desired theta_0: the elastic return, implicit under
-SAP) with the URDF's viscous damping b = k x 20 ms.
-
-**Fixture.** Frame F of the finger (its base, +z along the straight finger, joints about +y,
-flexing toward +x) is welded at ``X_WF``: z_F = W x (horizontal), y_F = -W y, x_F = W z, so the
-finger curls upward in the x-z plane (ASSUMPTION: 000 Fig. 2 does not fix the side; the angle
-does not depend on it with gravity off). A visual-only clamp block sits behind the base.
-Gravity is off by default, as in :func:`workbench.devices.ffa_hand.rigs.bending.drake_settle`: the
-static
-model is calibrated on photographs that already contain the real finger's sag.
-
-**Pressure limit.** The controller's saturation limit L (:func:`saturation_limit`) is chosen so
-that the chamber stays at or below the actuator's ``max_pressure`` (the end of the data, 120 kPa):
-L = max_pressure - (reading error + fill rate(L) x loop delay), the reasoning of
-:func:`workbench.devices.bcl13.diagram.saturation_limit`. :func:`overshoot_bound` is max_pressure -
-L.
-A 120 kPa reference is thus saturated (recorded in the ``saturated`` log).
+The chamber sees V = V0 + kappa Sigma (Sigma = sum_k theta_k, virtual work); gravity is off by
+default (the law is calibrated on photographs that include the sag); the controller's limit
+(:func:`saturation_limit`) keeps the chamber at or below ``max_pressure``. The logged signals
+are exported as ``ffa_hand.<name>`` (:data:`FINGER_PORTS`). Chamber coupling, fixture and
+pressure limit: ``urdf/ffa_hand/README.md``, "Single finger on the bending rig".
 """
 
 from __future__ import annotations
@@ -59,7 +30,7 @@ from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import ModelInstanceIndex, PdControllerGains
-from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
@@ -71,6 +42,7 @@ from pydrake.systems.primitives import (
 from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.core.models import make_parser
+from workbench.core.quantity import count, flag, part, quantity, relation, validate
 from workbench.devices.ffa_hand.finger_model import (
     DEFAULT_FINGER,
     actuator_names,
@@ -93,6 +65,7 @@ __all__ = [
     "CHAMBER_SUBSTEPS",
     "CHAMBER_TIME_STEP",
     "DEFAULT_SCHEDULE",
+    "FINGER_PORTS",
     "ExtrasHook",
     "FFAFingerConfig",
     "FFAFingerDiagram",
@@ -107,6 +80,18 @@ DEFAULT_SCHEDULE: tuple[tuple[float, float], ...] = tuple((1.5 * i, 30e3 * i) fo
 #: [s] chamber update period; sub-steps per update (0.25 ms: the fill takes ~0.2 s).
 CHAMBER_TIME_STEP = 1e-3
 CHAMBER_SUBSTEPS = 4
+#: The exported output ports of :func:`build_ffa_finger_diagram` (``FFAFingerDiagram.port``):
+#: the logged signals (``FFAFingerDiagram.loggers``) under the device's name, and the plant state.
+FINGER_PORTS = (
+    "ffa_hand.pressure_reference",
+    "ffa_hand.chamber_pressure",
+    "ffa_hand.measured_pressure",
+    "ffa_hand.valve_command",
+    "ffa_hand.saturated",
+    "ffa_hand.tip_angle",
+    "ffa_hand.joint_state",
+    "plant_state",
+)
 #: [m] the clamp block (visual only): length along the finger, width, height.
 _CLAMP_SIZE = (0.04, 0.05, 0.03)
 
@@ -131,7 +116,7 @@ class FFAFingerConfig:
         dead_volume: [m^3] V0 of the chamber at Sigma = 0 (ASSUMPTION: 20 ml, the flexion
             bladder's 228 mm x 22 mm channel partly open at the pre-curl, ~13 ml, plus ~0.5 m
             of 4 mm bore supply tube, ~6 ml; 000 prints no volume).
-        gravity: gravity on (default off, module docstring).
+        gravity: gravity on (default off, README "Single finger on the bending rig").
         fixture_height: [m] height of the clamp above the world origin.
         supply, valve, sensor, controller: pneumatic parameters (params.pneumatics); the
             controller's pressure limit is replaced by :func:`saturation_limit`.
@@ -139,66 +124,96 @@ class FFAFingerConfig:
         log_period: [s] period of the logged signals.
     """
 
-    params: FFAParams = field(default_factory=FFAParams)
+    params: FFAParams = part(FFAParams, source="000 Table 1, §Performance")
     finger: str = DEFAULT_FINGER
-    time_step: float = 1e-3
+    time_step: float = quantity(
+        1e-3, unit="s", low=0.0, high=5e-3, low_open=True,
+        source="ASSUMPTION: SAP at 1 ms (the chamber's update period)",
+    )  # fmt: skip
     schedule: tuple[tuple[float, float], ...] = DEFAULT_SCHEDULE
-    duration: float = 7.5
-    dead_volume: float = 20e-6
-    gravity: bool = False
-    fixture_height: float = 0.3
-    supply: PneumaticSupply = field(default_factory=PneumaticSupply)
-    valve: SolenoidValve = field(default_factory=SolenoidValve)
-    sensor: PressureSensorParams = field(default_factory=PressureSensorParams)
-    controller: PressureControllerParams = field(default_factory=PressureControllerParams)
-    seed: int = 0
-    log_period: float = 0.01
+    duration: float = quantity(
+        7.5, unit="s", low=0.0, low_open=True,
+        source="the default schedule's five 1.5 s steps",
+    )  # fmt: skip
+    dead_volume: float = quantity(
+        20e-6, unit="m^3", low=0.0, high=1e-3, low_open=True,
+        source="ASSUMPTION: ~13 ml of the folded bladder's channel + ~6 ml of supply tube",
+    )  # fmt: skip
+    gravity: bool = flag(False, source="off: the bending law is calibrated on photographs")
+    fixture_height: float = quantity(0.3, unit="m", source="ASSUMPTION: the clamp 0.3 m up")
+    supply: PneumaticSupply = part(PneumaticSupply, source="PneumaticSupply")
+    valve: SolenoidValve = part(SolenoidValve, source="SolenoidValve")
+    sensor: PressureSensorParams = part(PressureSensorParams, source="PressureSensorParams")
+    controller: PressureControllerParams = part(
+        PressureControllerParams, source="PressureControllerParams"
+    )
+    seed: int = count(0, low=0, high=2**63 - 1, source="the run's seed (the sensor's noise)")
+    log_period: float = quantity(
+        0.01, unit="s", low=0.0, low_open=True, source="000: recorded at 100 Hz"
+    )
 
     def __post_init__(self) -> None:
-        if not isinstance(self.params, FFAParams):
-            raise ValueError(f"params = {self.params!r} must be an FFAParams.")
-        finger_type(self.finger)  # raises for an unknown type
-        segment_count(self.params, self.finger)
-        if not (isinstance(self.time_step, (int, float)) and 0 < self.time_step <= 5e-3):
-            raise ValueError(f"time_step = {self.time_step!r} s must be in (0, 0.005] s.")
-        sched = tuple(tuple(float(x) for x in row) for row in self.schedule)
+        validate(self)
+
+    @relation
+    def _known_finger(self) -> str | None:
+        """``finger`` is a Table 1 type (I .. V or thumb .. little) of whole folds."""
+        try:
+            finger_type(self.finger)
+            segment_count(self.params, self.finger)
+        except ValueError as err:
+            return f"finger = {self.finger!r}: {err}"
+        return None
+
+    @relation
+    def _schedule_steps(self) -> str | None:
+        """The schedule: (start [s], reference [Pa]) pairs from t = 0, strictly increasing,
+        every reference in [0, max_pressure], all before ``duration``."""
+        try:
+            sched = self.references
+        except (TypeError, ValueError):
+            sched = ()
         if not sched or any(len(row) != 2 for row in sched):
-            raise ValueError(
+            return (
                 f"schedule = {self.schedule!r} must be a non-empty sequence of (start time [s], "
                 "reference [Pa]) pairs."
             )
-        object.__setattr__(self, "schedule", sched)  # normalised: a tuple of float pairs
         times = [t for t, _ in sched]
         if times[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(times)):
-            raise ValueError(
-                f"schedule start times {times!r} s must begin at 0 and strictly increase."
-            )
+            return f"schedule start times {times!r} s must begin at 0 and strictly increase."
         pmax = self.params.max_pressure
         for t, r in sched:
             if not (math.isfinite(r) and 0.0 <= r <= pmax):
-                raise ValueError(
+                return (
                     f"schedule reference {r!r} Pa at t = {t:g} s must lie in [0, {pmax:g}] Pa "
                     f"(0-{pmax / 1e3:g} kPa, the FFA's data range, FFAParams.max_pressure)."
                 )
-        if not (math.isfinite(self.duration) and self.duration > times[-1]):
-            raise ValueError(
+        if not self.duration > times[-1]:
+            return (
                 f"duration = {self.duration!r} s must be finite and after the last schedule "
                 f"start {times[-1]:g} s."
             )
-        if not (math.isfinite(self.dead_volume) and 0.0 < self.dead_volume <= 1e-3):
-            raise ValueError(
-                f"dead_volume = {self.dead_volume!r} m^3 must be in (0, 1e-3] m^3 (0-1 litre)."
-            )
-        if not math.isfinite(self.fixture_height):
-            raise ValueError(f"fixture_height = {self.fixture_height!r} m must be finite.")
-        if not (math.isfinite(self.log_period) and self.log_period > 0):
-            raise ValueError(f"log_period = {self.log_period!r} s must be > 0.")
+        return None
+
+    @relation
+    def _supply_above_range(self) -> str | None:
+        """The supply exceeds the FFA's max_pressure, and the loop leaves a positive limit."""
+        pmax = self.params.max_pressure
         if self.supply.supply_pressure <= pmax:
-            raise ValueError(
-                f"supply pressure {self.supply.supply_pressure:g} Pa must exceed the FFA's "
-                f"max_pressure {pmax:g} Pa (gauge)."
+            return (
+                f"supply.supply_pressure = {self.supply.supply_pressure:g} Pa must exceed the "
+                f"FFA's max_pressure {pmax:g} Pa (gauge)."
             )
-        saturation_limit(self)  # raises if the loop leaves no positive limit
+        try:
+            saturation_limit(self)
+        except ValueError as err:
+            return str(err)
+        return None
+
+    @property
+    def references(self) -> tuple[tuple[float, ...], ...]:
+        """The schedule as a tuple of float rows ((start [s], reference [Pa]), ...)."""
+        return tuple(tuple(float(x) for x in row) for row in self.schedule)
 
 
 def saturation_limit(config: FFAFingerConfig) -> float:
@@ -249,6 +264,11 @@ class FFAFingerDiagram:
     duration: float
     extras: dict[str, Any] = field(default_factory=dict)
 
+    def port(self, name: str) -> OutputPort:
+        """An exported output port by its full name (:data:`FINGER_PORTS`, e.g.
+        ``"ffa_hand.tip_angle"``)."""
+        return self.diagram.GetOutputPort(name)
+
 
 #: Optional extra-body hook of :func:`build_ffa_finger_diagram`: called with the plant before
 #: ``Finalize`` (add bodies, joints, actuators, geometry), it returns a connect step called with
@@ -263,7 +283,8 @@ def build_ffa_finger_diagram(
     *,
     add_extras: ExtrasHook | None = None,
 ) -> FFAFingerDiagram:
-    """One FFA clamped on the bending rig under the pressure loop (module docstring).
+    """One FFA clamped on the bending rig under the pressure loop (README "Single finger on the
+    bending rig").
 
     ``add_extras`` (optional, :data:`ExtrasHook`) adds bodies around the finger, e.g. the
     cylinder and crosshead of :mod:`workbench.devices.ffa_hand.rigs.finger_pull`."""
@@ -306,8 +327,8 @@ def build_ffa_finger_diagram(
     )
 
     # pressure schedule -> controller
-    times = [float(t) for t, _ in cfg.schedule]
-    refs = [float(r) for _, r in cfg.schedule]
+    times = [t for t, _ in cfg.references]
+    refs = [r for _, r in cfg.references]
     breaks = [*times, max(cfg.duration, times[-1] + 1e-3)]
     samples = np.array([[*refs, refs[-1]]])
     schedule = builder.AddSystem(
@@ -376,6 +397,9 @@ def build_ffa_finger_diagram(
         name: LogVectorOutput(port, builder, publish_period=rate)
         for name, (port, rate) in logged.items()
     }
+    for name, (port, _) in logged.items():  # "ffa_hand.chamber_pressure", ... (FINGER_PORTS)
+        builder.ExportOutput(port, f"ffa_hand.{name}")
+    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
     extras = connect_extras(builder, plant) if connect_extras is not None else {}
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)

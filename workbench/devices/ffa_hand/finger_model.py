@@ -1,36 +1,17 @@
 """Fabric finger actuator (FFA, 000): static bending model and a URDF generator for one finger.
 
-The physics and its calibration are derived in :mod:`workbench.devices.ffa_hand.params.actuator`;
-this module
-evaluates them and writes the finger as a Drake-parsable URDF chain.
-
-**Static model** (no load, no gravity). Every segment of an N-segment FFA sits at
+The physics and its calibration are :mod:`workbench.devices.ffa_hand.params.actuator`'s; this
+module evaluates them: every segment sits at
 
     theta(p) = (k theta_0 + kappa p) / (k + beta (p - p_s)_+)          (:func:`segment_angle`)
 
-(the root of the per-segment torque :func:`joint_torque` = kappa p - k (theta - theta_0)
-- beta (p - p_s)_+ theta, which is linear in theta with slope -(k + beta (p - p_s)_+) < 0: a
-unique, stable equilibrium). The bending angle (tip-line angle) is Theta = N theta
-(:func:`bending_angle`). Segment k is turned by phi_k = k theta from the base, and its far end
-is at sum_{j <= k} l (sin phi_j, 0, cos phi_j) in the finger frame F (:func:`tip_position`).
-
-**Finger frame F** (monogram notation; the URDF's root link ``<prefix>base``, to be welded by
-the caller, e.g. to a palm): origin on joint 1's axis at the clamped inlet end; +z along the
-straight (unbent) finger; +y every joint's axis; q > 0 flexes toward +x (R_y(q) z = (sin q, 0,
-cos q)). Link ``<prefix>segment_k`` has its origin on joint k and z along the segment; frame
-``<prefix>tip`` is at (0, 0, l) of the last segment. The tip-line angle is the rotation of the
-tip frame about y of F: Theta = atan2(R_FT[0, 2], R_FT[2, 2]) (unwrapped: the joint-angle sum).
-
-**URDF** (:func:`ffa_urdf`): N box segments (thickness x width x fold base), mass
-``params.mass`` split evenly, revolute joints with limits [0, 60 deg] per fold (ASSUMPTION: the
-extension bladder stops the fold at straight; 60 deg is never reached without load, the largest
-no-load angle is 27.7 deg), viscous damping b = k x ``relaxation_time`` (implicit in Drake), and
-one actuator per joint whose input is the joint torque [N m]: the pneumatic torque kappa p
-**plus** the elastic and straightening torques (URDF has no joint springs; a diagram adds them,
-e.g. as a PD-controlled actuator with Kp = k + beta (p - p_s)_+ about 0 and feed-forward
-kappa p + k theta_0, as :mod:`workbench.devices.ffa_hand.rigs.bending` does). No PD gains in the
-file; effort
-limit = the largest |joint_torque| over the joint range and [0, max_pressure].
+(the unique root of :func:`joint_torque`), the bending angle is Theta = N theta
+(:func:`bending_angle`) and :func:`tip_position` the tip in the finger frame F (origin on joint
+1's axis at the clamped inlet, +z along the straight finger, joints about +y, q > 0 flexing
+toward +x). :func:`ffa_urdf` writes the chain (N boxes, joint limits [0, 60 deg] per fold,
+damping b = k x ``relaxation_time``, one joint-torque actuator per joint, no PD gains; the
+diagram adds the elastic return). Frames, URDF and limits: ``urdf/ffa_hand/README.md``,
+"Single-finger model and URDF".
 """
 
 from __future__ import annotations

@@ -1,42 +1,18 @@
 """Grip-state labels from an IMU on the grasped object, the labelling rule of 000.
 
-Source: ``000_1b7499ad8f32de4d.txt`` §"Grip State Estimation Networks and Experiments": an IMU on
-the object, recorded at 100 Hz; "In post processing, rate of change of IMU acceleration in three
-axis (A_x, A_y, and A_z) were analyzed. The object was considered to have shifted when the rate
-of change of A_x, A_y, or A_z exceeds 5%. ... If the object began to slip from the hand,
-subsequent fluctuation in acceleration would be observed." Three classes: stably grasped,
-tilting or slightly shifting, slipping.
+Source: ``000_1b7499ad8f32de4d.txt`` §"Grip State Estimation Networks and Experiments": "rate of
+change of IMU acceleration in three axis (A_x, A_y, and A_z) were analyzed. The object was
+considered to have shifted when the rate of change of A_x, A_y, or A_z exceeds 5%. ... If the
+object began to slip from the hand, subsequent fluctuation in acceleration would be observed."
+The rule as implemented (decided here): sample k exceeds when
 
-The rule as implemented (decided here, 000 gives only the sentences above):
+    max_a |A_k,a - A_k-1,a| / max(|A_k-1,a|, g_floor) > threshold (5 %);
 
-1. Rate of change. At sample k >= 1, per axis a,
-
-       r_k,a = |A_k,a - A_k-1,a| / max(|A_k-1,a|, g_floor)
-
-   the relative change per sample (at 100 Hz, per 10 ms), and sample k *exceeds* when
-   max_a r_k,a > threshold (5 %); r_0 = 0. The floor g_floor [m/s^2] is needed because an axis
-   near zero (the two horizontal axes of an IMU at rest read ~0 m/s^2 plus noise) would make the
-   relative change of pure sensor noise arbitrarily large; with the default floor 0.1 g = 0.98
-   m/s^2 an exceedance on such an axis needs a change of 0.049 m/s^2 per sample, well above a
-   MEMS accelerometer's noise (~0.006 m/s^2 rms at 50 Hz bandwidth for the LSM6 of Pololu's
-   MinIMU-9), while the axis carrying gravity (|A| ~ 9.8 m/s^2) keeps the printed 5 % relative
-   rule (0.49 m/s^2).
-2. SHIFTING from the first exceeding sample k_s (the object "shifted").
-3. SLIPPING ("subsequent fluctuation"): from the first exceeding sample j > k_s that opens a
-   fluctuation window: the samples with t_j <= t < t_j + window contain >= min_exceedances
-   exceedances, and on at least one axis exceeding changes of both signs (the acceleration goes
-   up and down: a fluctuation, unlike a monotone tilt that exceeds on consecutive samples in one
-   direction). The shift sample itself is always SHIFTING (the object shifts, then slips; 000
-   §Results "the object will tilt and then slip"). The window looks ahead: the labels are a
-   post-processing of a whole recording, as in 000.
-4. Latching. SLIPPING latches to the end of the recording (an object that has started to slip
-   out of the hand is not stably grasped again in a lift). SHIFTING latches too by default
-   (``settle_time=None``: one label change per event, as 000's "occurrence ... at random time
-   interval" suggests); with ``settle_time`` = T [s] a SHIFTING label returns to STABLE at the
-   first sample that is T s after the last exceedance (and a later exceedance starts a new
-   shift).
-
-Accelerations in m/s^2 (SI); the rule is scale-free apart from g_floor.
+the first exceedance starts SHIFTING; a later one that opens a fluctuation window (at least
+``min_exceedances`` exceedances within ``window``, changes of both signs on one axis) starts
+SLIPPING, which latches; SHIFTING latches too unless ``settle_time`` returns it to STABLE. Why
+the floor, the window and the latching: ``urdf/ffa_hand/README.md``, "Grip-state labels". SI
+units (m/s^2).
 """
 
 from __future__ import annotations

@@ -1,66 +1,18 @@
 """Grip-state estimation networks of 000 §"Development of Grip State Estimation Networks".
 
 Three small recurrent networks on windows of 50 samples (0.5 s at 100 Hz) of the 20 taxel
-voltages [V] of the fabric hand (:mod:`workbench.devices.ffa_hand.grip_dataset`), input shape
-(batch, 50, 20), batch first:
-
-- :class:`LSTMClassifier` (000 "first network"): a 2-layer LSTM, 30 units per layer; its final
-  hidden state (top layer, last time step) -> Linear(30, 3) -> softmax over the grip states
-  0 stable, 1 shifting, 2 slipping; trained with categorical cross-entropy.
-- :class:`SiameseLSTM`: one 2-layer 30-unit LSTM encoder ``f`` applied to a query window and a
-  reference window (the twin branches share weights: they are the same module, ``encoder``),
-  the lambda layer of 000 eq. (1) (:func:`lambda_siamese`), Linear(30, 2), softmax over
-  (dissimilar, similar) (:data:`SIAMESE_CLASSES`); categorical cross-entropy.
-- :class:`TripletLSTM`: the same shared encoder on a query, reference 1 (000: object 19, high
-  grasp success) and reference 2 (object 20, lowest success), the workbench's reading of the
-  lambda layer of 000 eq. (2) (:func:`lambda_triplet`, see below), Linear(30, 2), two sigmoid
-  outputs (similar to reference 1, similar to reference 2) (:data:`TRIPLET_OUTPUTS`); binary
-  cross-entropy.
-
-Each network's ``forward`` returns logits (pre-activation); :meth:`GripNetwork.probabilities`
-applies the output activation (softmax or sigmoid) used at inference, and
-:meth:`GripNetwork.loss` the training loss on logits (cross-entropy on logits is softmax +
-categorical cross-entropy; ``BCEWithLogits`` is sigmoid + binary cross-entropy, both in the
-numerically stable form). How a similarity becomes a grip-state estimate, and how the targets
-are made from the labels, is the protocol's business (``workbench.devices.ffa_hand.grip_protocol``).
-
-The lambda layer of 000 eq. (2). As printed,
-
-    D_T = (f(x_q) - f(x_ref1)) - (f(x_q) - f(x_ref2))
-        = f(x_q) - f(x_ref1) - f(x_q) + f(x_ref2)
-        = f(x_ref2) - f(x_ref1),
-
-the query's features cancel: a network built on the printed layer gives the same output for
-every query (for fixed references), so it could not estimate the query's grip state. This must
-be a slip in the printed equation (:func:`lambda_triplet_printed` keeps the printed form to show
-the cancellation). The text says the layer "measures the similarity of query samples to
-reference sample 1 and reference sample 2. It then compares the extent of similarity between the
-two pairs"; the workbench's reading is therefore the difference of the query's (elementwise)
-distances to the two references,
-
-    D_T = |f(x_q) - f(x_ref1)| - |f(x_q) - f(x_ref2)|,
-
-negative in a feature where the query is closer to reference 1, positive where it is closer to
-reference 2 (:func:`lambda_triplet`, used by :class:`TripletLSTM`). Eq. (1) is used as printed,
-the signed difference D_S = f(x_q) - f(x_ref) (the text calls it a distance; a linear head on the
-signed difference can still learn it, and we do not second-guess a consistent equation).
-
-Input standardisation (DECISION; 000 does not say how the taxel voltages enter the network).
-Every encoder first maps each taxel's voltage to (v - mean_k) / scale_k with per-taxel buffers
-``input_mean`` and ``input_scale`` [V] (default 0 and 1: raw volts), which
-``workbench.devices.ffa_hand.grip_training.train`` sets from the training examples (mean and
-standard
-deviation over all their samples, the scale floored at one ADC step). Why: the unloaded taxels
-read ~2.5 V and a slip changes a loaded taxel by tens of millivolts, a 1 % change of the raw
-input; measured on the 300-trial dataset, one LSTM (seed 0, 8 epochs) scored 84.7 % on raw volts
-and 89.0 % standardised; standardised, it flagged the slips of four objects lost at 50 kPa
-0.02-0.23 s after their labels started, where on raw volts it missed the glass bottle's and
-flagged the lemon's only as it fell, 0.8 s after its label. The buffers are part of the state
-dict, so a saved network carries its own statistics. All branches share the encoder and hence
-its statistics.
-
-Importing this module needs torch (the ``learning`` extra); without it the import raises an
-ImportError naming the extra (:data:`TORCH_MISSING_MESSAGE`, :func:`require_torch`).
+voltages [V], input (batch, 50, 20): :class:`LSTMClassifier` (2-layer, 30-unit LSTM -> Linear(30,
+3), softmax over stable / shifting / slipping), :class:`SiameseLSTM` (a shared encoder on a
+query and a reference window, the lambda layer of 000 eq. (1) D_S = f(x_q) - f(x_ref),
+:func:`lambda_siamese`, softmax over dissimilar / similar) and :class:`TripletLSTM` (query and
+references 19 and 20, the workbench's reading of eq. (2), D_T = |f(x_q) - f(x_ref1)| -
+|f(x_q) - f(x_ref2)|, :func:`lambda_triplet`, two sigmoids): as printed, eq. (2) cancels the
+query (:func:`lambda_triplet_printed`). ``forward`` returns logits;
+:meth:`GripNetwork.probabilities` and :meth:`GripNetwork.loss` add the activation and the loss.
+Every encoder standardises each taxel with buffers the training sets (DECISION: raw volts
+scored worse). Needs torch (the
+``learning`` extra; else an ImportError naming it, :func:`require_torch`). The lambda layers
+and the standardisation, measured: ``urdf/ffa_hand/README.md``, "Grip-state networks".
 """
 
 from __future__ import annotations
@@ -141,7 +93,7 @@ def lambda_triplet(f_q: torch.Tensor, f_ref1: torch.Tensor, f_ref2: torch.Tensor
     """The workbench's reading of 000 eq. (2): D_T = |f(x_q) - f(x_ref1)| - |f(x_q) - f(x_ref2)|.
 
     Elementwise; the difference of the query's distances to reference 1 and to reference 2
-    (negative where the query is nearer reference 1). See the module docstring for why the
+    (negative where the query is nearer reference 1). See README "Grip-state networks" for why the
     printed form cannot be meant.
     """
     return (f_q - f_ref1).abs() - (f_q - f_ref2).abs()
@@ -165,7 +117,7 @@ class LSTMEncoder(nn.Module):
         self.hidden = hidden
         self.layers = layers
         self.lstm = nn.LSTM(n_inputs, hidden, num_layers=layers, batch_first=True)
-        # [V] per-input standardisation (module docstring); identity until set
+        # [V] per-input standardisation (README "Grip-state networks"); identity until set
         self.register_buffer("input_mean", torch.zeros(n_inputs))
         self.register_buffer("input_scale", torch.ones(n_inputs))
 

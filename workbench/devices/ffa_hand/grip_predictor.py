@@ -11,9 +11,8 @@ batch of one (1, 50, 20) float32, the network's softmax is returned as a (3,) fl
 runs without gradients in eval mode, so it is deterministic for given weights and thread count.
 
 Only the LSTM classifier is wrapped: the Siamese and triplet networks need reference windows
-time-aligned with the query (``workbench.devices.ffa_hand.grip_protocol``), which a live stream does
-not
-have.
+time-aligned with the query (``workbench.devices.ffa_hand.grip_pairs``), which a live stream does
+not have.
 
 Importing this module needs torch (the ``learning`` extra).
 """

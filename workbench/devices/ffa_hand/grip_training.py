@@ -1,46 +1,17 @@
 """Training, inference and storage of the grip-state networks (:mod:`.grip_networks`).
 
-The functions take arrays, not datasets: the protocol (which trials train, validate and test,
-how query windows are paired with reference windows and how targets are made from the labels,
-``workbench.devices.ffa_hand.grip_protocol``) builds them and passes them in. Inputs per network
-kind:
-
-- ``lstm``: X (M, 50, 20) float32 taxel windows [V]; targets (M,) int grip states 0..2.
-- ``siamese``: (X_q, X_ref), each (M, 50, 20); targets (M,) int, 0 dissimilar / 1 similar.
-- ``triplet``: (X_q, X_ref1, X_ref2), each (M, 50, 20); targets (M, 2) in [0, 1] (similar to
-  reference 1, similar to reference 2).
-
-Episodic training on separate trials (000: "the time series data of different grasping trials
-were not concatenated"): each example is one window (or one window per branch) that lies inside
-a single trial (``GripDataset.windows`` never lets a window cross two trials), the LSTM state
-starts from zero for every window, and nothing is carried between windows or batches; shuffling
-mixes windows of different trials across batches, which joins no time series.
-
-Determinism. :func:`train` runs inside :func:`deterministic` (``seed``, ``threads``):
-``torch.manual_seed(seed)`` inside ``torch.random.fork_rng`` (the caller's RNG state is
-restored afterwards), ``torch.use_deterministic_algorithms(True)``, a fixed number of intra-op
-CPU threads (default 1, so results do not depend on the machine's core count; restored
-afterwards), the initial weights re-drawn from the seed (``reset=True``: the seed alone fixes
-the initial weights, whatever the model's construction drew), and the shuffling order drawn from
-its own ``torch.Generator`` seeded from ``seed``. Same inputs, seed and torch build -> bitwise
-identical weights.
-
-Validation. ``validation=(inputs, targets)`` gives the protocol's own validation set (the
-protocol should hold out whole trials). Without it, ``val_fraction`` (000: "20% validation
-split") holds out the *last* fraction of the examples in the given order, like Keras'
-``validation_split`` (which the paper's wording suggests): with examples ordered by trial that is
-(nearly) whole trials, whereas a random split of stride-1 windows would leak, as neighbouring
-windows of one trial overlap in 49 of 50 samples. The weights of the epoch with the lowest
-validation loss are kept (and early stopping after ``patience`` epochs without improvement);
-with no validation data the last epoch's weights are kept.
-
-Standardisation. With ``standardise=True`` (the default when the weights are re-drawn) the
-encoder's per-taxel offset and scale (``grip_networks`` module docstring) are set before the
-first epoch from the training examples only (never the validation or test ones): the mean and
-standard deviation over every sample of every training window and branch, the scale floored at
-:data:`SCALE_FLOOR`, one step of the taxels' 10-bit ADC
-(``workbench.devices.ffa_hand.params.taxels``), so a
-taxel that never changes is not blown up.
+The functions take arrays, not datasets: the protocol (:mod:`.grip_protocol`, :mod:`.grip_pairs`)
+builds them. Inputs per kind: ``lstm`` X (M, 50, 20) float32 windows [V], targets (M,) states
+0..2; ``siamese`` (X_q, X_ref), targets (M,) 0 dissimilar / 1 similar; ``triplet`` (X_q, X_ref1,
+X_ref2), targets (M, 2). Every example lies inside one trial and the LSTM starts from zero for
+every window (episodic). :func:`train` runs inside :func:`deterministic` (seeded, forked RNG,
+deterministic algorithms, 1 CPU thread, weights re-drawn from the seed): same inputs, seed and
+torch build give bitwise identical weights; it keeps the weights of the best validation epoch
+(``validation``, or the last ``val_fraction`` of the examples) with early stopping, and sets the
+encoder's standardisation from the training examples only (scale floored at
+:data:`SCALE_FLOOR`, one ADC step). :func:`save_model` / :func:`load_model` store a network with
+a JSON sidecar. Determinism, validation and standardisation: ``urdf/ffa_hand/README.md``,
+"Training the networks".
 """
 
 from __future__ import annotations
@@ -327,20 +298,21 @@ def train(
     Args:
         model: a :class:`~.grip_networks.GripNetwork`; trained in place and returned.
         inputs: one (M, T, 20) array (lstm) or a sequence of 2 (siamese) / 3 (triplet) arrays of
-            taxel windows [V] (see the module docstring).
+            taxel windows [V] (README "Training the networks").
         targets: (M,) int classes (lstm, siamese) or (M, 2) in [0, 1] (triplet).
         epochs: maximum passes over the training examples.
         batch_size: examples per Adam step.
         lr: Adam learning rate.
         seed: fixes the initial weights (with ``reset``) and the shuffling order.
         val_fraction: held-out tail fraction of the examples, in [0, 1), when ``validation`` is
-            None (see the module docstring).
+            None (README "Training the networks").
         patience: stop after this many epochs without a lower validation loss (None: never).
         validation: explicit (inputs, targets) for validation; then ``val_fraction`` is unused.
         threads: intra-op CPU threads during training (None: leave torch's setting).
         reset: re-draw the initial weights from ``seed`` (False: continue from the current ones).
         standardise: set the encoder's input standardisation from the training examples
-            (module docstring); False leaves it as it is; None (default): as ``reset`` (new
+            (README "Training the networks"); False leaves it as it is; None (default): as
+            ``reset`` (new
             weights get new statistics, continued training keeps the ones its weights learnt
             with).
         progress: called with each epoch's :class:`EpochLog`.

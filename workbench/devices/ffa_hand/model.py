@@ -3,40 +3,13 @@
 The URDF is generated from :class:`~workbench.devices.ffa_hand.params.hand.FFAHandParams`
 (``python -m workbench.devices.ffa_hand.model`` rewrites it) and committed;
 ``tests/ffa_hand/test_ffa_hand_model.py`` checks the committed file equals :func:`ffa_hand_urdf`.
-
-Palm frame **P** (monogram notation; the root link ``palm``, welded by the caller), as
-:mod:`workbench.devices.bcl13.model`:
-
-* origin at the wrist: the centre of the palm box's proximal face;
-* +z from the wrist toward the finger bases (the palm's long axis);
-* +x the palm normal, out of the palm's front face, the side the fingers curl toward;
-* +y across the palm toward the thumb side (so P is right-handed: x = y cross z).
-
-The palm is the box x in [-t/2, t/2], y in [-w/2, w/2], z in [0, L] (t, w, L = palm_thickness,
-palm_width, palm_length).
-
-Fingers: each FFA is the segment chain of :mod:`workbench.devices.ffa_hand.finger_model` (N =
-actuation
-length / fold base box segments, 4, 6, 6, 6, 5 for types I .. V), its joint 1 on the palm at the
-mount pose X_PF of :meth:`FFAHandParams.mounts` (index, middle, ring, little along the distal
-edge z = L with R_PF = I; the thumb beside the thumb-side face, abducted and pronated). Within a
-finger, joint k + 1 sits at (0, 0, l) of segment k and every axis is +y of its parent: a
-straight finger points along z_F (+z of P for II-V) and q > 0 flexes it toward x_F (+x of P
-for II-V). Links ``<digit>_segment_<k>``, joints ``<digit>_joint_<k>``, fingertip frames
-``<digit>_tip`` at (0, 0, l) of the last segment, digit in thumb, index, middle, ring, little.
-
-Joints and actuators (finger-major, :func:`joint_names`, :func:`actuator_names`): revolute,
-limits [0, 60 deg] per fold, viscous damping b = k x relaxation_time (implicit in Drake), one
-actuator per joint whose input is the joint torque [N m] (pneumatic kappa p **plus** the
-elastic and straightening torques of :mod:`workbench.devices.ffa_hand.params.actuator`; URDF has no
-joint springs),
-effort limit :func:`workbench.devices.ffa_hand.finger_model.effort_limit`, **no PD gains**.
-
-Geometry: every segment and the palm is a box with the same visual and collision shape; point
-contact with Drake's default stiffness (no contact stiffness is set), Coulomb friction
-``FFAParams.friction`` on the segments and ``palm_friction`` on the palm (TPU-coated fabric,
-ASSUMPTION 0.6). Adjacent segments touch face to face at the joints; Drake filters contact
-between a body and its parent.
+The root link ``palm`` is the palm frame P (welded by the caller); each finger is the segment
+chain of :mod:`workbench.devices.ffa_hand.finger_model` at its mount X_PF. Links
+``<digit>_segment_<k>``, joints ``<digit>_joint_<k>`` (finger-major, :func:`joint_names`),
+actuators ``<digit>_joint_<k>_actuator`` (:func:`actuator_names`, joint torque [N m], no PD
+gains), tip frames ``<digit>_tip``. Boxes with equal visual and collision shapes, point contact
+at Drake's default stiffness, Coulomb friction ``FFAParams.friction`` and ``palm_friction``.
+Frames, joints and geometry: ``urdf/ffa_hand/README.md``, "Hand URDF generator".
 """
 
 from __future__ import annotations

@@ -1,9 +1,10 @@
 """FROG (004): 5-finger cable-driven gripper with viscoelastic flexures, hard and soft grasps.
 
-Public API: :mod:`.diagram` (``add_frog``, ``build_frog_diagram``, ``FrogConfig``), the rigs in
-:mod:`.rigs`, the certified grasp-force bounds (:mod:`.grasp_force`), the grasp-type classifier
-(:mod:`.grasp_type`) and the Maxwell identification (:mod:`.maxwell_id`). Sources and
-assumptions: ``urdf/frog/README.md``.
+Public API: :mod:`.diagram` (``add_frog``, ``build_frog_diagram``, the device ``FrogConfig`` and
+the test's ``FrogFixture``), the rigs in :mod:`.rigs`, the certified grasp-force bounds
+(:mod:`.grasp_force`), the grasp-type classifier (:mod:`.grasp_type`), the Maxwell identification
+(:mod:`.maxwell_id`, :mod:`.flexure_study`) and the analyses' :mod:`.tables` and :mod:`.figures`.
+Sources and assumptions: ``urdf/frog/README.md``.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from workbench.devices.frog.params.gripper import FrogParams
 
 
 def build(params: FrogParams | None = None, *, meshcat=None) -> BuiltDevice:
-    """The open gripper in hard mode, no object: it closes on its own (004 §II-C)."""
+    """The open gripper in hard mode, no object (no fixture): it closes on its own (004 §II-C)."""
     from workbench.devices.frog.diagram import FrogConfig, build_frog_diagram
 
     config = FrogConfig() if params is None else FrogConfig(params=params)

@@ -1,20 +1,25 @@
 """FROG digital twin: the model, its cable, spool motor, flexures and grasp modes (004 §II).
 
 ``add_frog`` loads ``package://workbench_models/frog/frog.urdf`` into a plant and sets the flexure
-PD gains; ``build_frog_diagram`` wires the whole gripper:
+PD gains; ``build_frog_diagram(config, fixture)`` wires the gripper of a :class:`FrogConfig`
+around the object of a :class:`~workbench.devices.frog.params.fixture.FrogFixture`:
 
     plant state --> CableTendon --generalized_force--> plant
     SpoolMotor --spool_position/velocity--> CableTendon --tension[0]--> SpoolMotor
     CableTendon --cable_position--> GraspModeController --tension_limit--> SpoolMotor
     flexures: PD JointActuators (Kp = stiffness, implicit under SAP) with desired positions from
     MaxwellJoints.pd_target (``flexure="maxwell"``) or constant rest angles (``"spring"``).
+
+Exported ports (``PORTS``): the gripper's under ``frog.`` (``frog.tension``, ...), the load cell
+of the "pull" mount as ``pull_tester.force``, the scene's ``plant_state`` and
+``contact_results``.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import (
@@ -59,7 +64,15 @@ from pydrake.systems.primitives import (
 )
 
 from workbench.core.models import make_parser
+from workbench.core.quantity import choice, part, quantity, relation, validate, vector
 from workbench.devices.frog.model import FrogGeometry
+from workbench.devices.frog.params.fixture import (
+    GRASP_DIAMETER_RANGE,
+    MOUNTS,
+    FrogFixture,
+    PullTester,
+    object_grasp_width,
+)
 from workbench.devices.frog.params.flexure import (
     FROG_DISTAL_FLEXURE,
     FROG_PROXIMAL_FLEXURE,
@@ -78,10 +91,13 @@ __all__ = [
     "FLEXURES",
     "GRASP_DIAMETER_RANGE",
     "MOUNTS",
+    "PORTS",
     "FingerContactForces",
     "FrogConfig",
     "FrogDiagram",
+    "FrogFixture",
     "FrogHandles",
+    "PullTester",
     "add_frog",
     "build_frog_diagram",
     "central_object_position",
@@ -91,24 +107,18 @@ __all__ = [
 
 FROG_URL = "package://workbench_models/frog/frog.urdf"
 FLEXURES = ("maxwell", "spring")
-#: [m] min and ideal max grasp diameter, 004 §II-A (38 mm, 130 mm; 110 mm practical).
-GRASP_DIAMETER_RANGE = (38e-3, 130e-3)
-OBJECT_STIFFNESS = 1.0e6  # [N/m] ASSUMPTION: a rigid test object (3D-printed/metal fixture)
-#: How the grasp object is held: "weld" (fixed fixture), "pull" (vertical crosshead of a tension
-#: tester, 004 §III-A Fig. 6a), "free" (a free body, locked until the rig releases it).
-MOUNTS = ("weld", "pull", "free")
-#: [N/m] crosshead PD stiffness: ASSUMPTION, a stiff load train (2.5 mm lag at the 250 N limit of
-#: 004 §III-A); implicit under SAP, so it is stable at the 1 ms step whatever the object mass.
-PULL_STIFFNESS = 1.0e5
-SUPPORTED_SHAPES = ("sphere", "cylinder", "box", "prism")
-
-
-def object_grasp_width(obj: ObjectSpec) -> float:
-    """[m] the width FROG's range limits apply to: ``obj.grasp_width``, except for a prism, whose
-    corners meet the fingers first: its circumscribed diameter 2 a / sqrt(3) (004 §III-A)."""
-    if obj.shape == "prism":
-        return 2 * obj.size[0] / math.sqrt(3)
-    return obj.grasp_width
+#: The exported output ports of a FROG diagram (``FrogDiagram.port``); "pull_tester.force" only
+#: with a "pull" mount.
+PORTS = (
+    "frog.tension",
+    "frog.cable_position",
+    "frog.cable_generalized_force",
+    "frog.motor_torque",
+    "frog.finger_contact_force",
+    "plant_state",
+    "contact_results",
+    "pull_tester.force",
+)
 
 
 # ------------------------------------------------------------------------------------ config
@@ -116,7 +126,9 @@ def object_grasp_width(obj: ObjectSpec) -> float:
 
 @dataclass(frozen=True)
 class FrogConfig:
-    """Everything ``build_frog_diagram`` needs (SI units; validated on construction).
+    """What the FROG gripper is: cable, spool motor, grasp modes, flexures, geometry (SI units;
+    validated on construction). What a test does (object, fixture, pull tester) is a
+    :class:`~workbench.devices.frog.params.fixture.FrogFixture`.
 
     Attributes:
         time_step: [s] discrete SAP plant step (also the motor's control period).
@@ -140,152 +152,132 @@ class FrogConfig:
         flexure_damping: [N m s/rad] PD damping of each flexure (implicit). ASSUMPTION.
         params: FROG planar parameters (capstan mu, theta; l1, l2, l3; finger count).
         geometry: model geometry (must match the committed URDF: only the default is loaded).
-        grasp_object: an object to grasp (sphere, cylinder or box), held by a fixture (welded)
-            like the holding-force tests of 004 §III-A; None for no object.
-        object_position: [m] p_WO of the object's centroid; None places it centrally at the
-            distal-pad height (:func:`central_object_position`).
-        object_rpy: [rad] roll-pitch-yaw of the object in W.
-        object_stiffness: [N/m] point-contact stiffness of the object if its ObjectSpec gives
-            none.
-        log_period: [s] sampling period of the loggers (200 Hz, the rate of 004 §II-D).
-        object_mount: how the object is held (``MOUNTS``): "weld" (fixture), "pull" (a
-            prismatic joint along W +z, the crosshead of 004 Fig. 6a, driven by a PD
-            JointActuator following :class:`CrossheadTrajectory`; its effort is the load-cell
-            force) or "free" (a quaternion floating joint; the rig locks it during the grasp
-            and unlocks it to let gravity act).
-        pull_speed: [m/s] crosshead speed of the "pull" mount (1 mm/s, 004 §III-A).
-        pull_start: [s] time the crosshead starts moving (before it, it holds the object).
-        pull_stiffness: Kp [N/m] of the crosshead PD actuator (``PULL_STIFFNESS``).
-        pull_damping: Kd [N s/m] of the crosshead; None gives critical damping for the object
-            mass, 2 sqrt(Kp m). At constant speed the damping term is zero.
+        log_period: [s] sampling period of the loggers: the gripper's 200 Hz data rate, 004 §II-D.
     """
 
-    time_step: float = 1e-3
-    mode: str = "hard"
-    closing_speed: float = 2 * math.pi
-    spool_radius: float = 11.5e-3
-    f_max: float = 10.0
-    offset: float = 0.3
-    epsilon: float = 0.1
-    f_nc_position: tuple[float, ...] | None = None
-    f_nc_tension: tuple[float, ...] | None = None
-    cable_stiffness: float = 400.0
-    cable_damping: float = 0.2
-    initial_slack: float = 5e-3
-    motor_gain: float = 0.5
-    flexure: str = "maxwell"
-    proximal_flexure: MaxwellParams = FROG_PROXIMAL_FLEXURE
-    distal_flexure: MaxwellParams = FROG_DISTAL_FLEXURE
-    spring_stiffness: float | None = None
-    flexure_damping: float = 2e-3
-    params: FrogParams = field(default_factory=FrogParams)
-    geometry: FrogGeometry = field(default_factory=FrogGeometry)
-    grasp_object: ObjectSpec | None = None
-    object_position: tuple[float, float, float] | None = None
-    object_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    object_stiffness: float = OBJECT_STIFFNESS
-    log_period: float = 5e-3
-    object_mount: str = "weld"
-    pull_speed: float = 1e-3
-    pull_start: float = 6.0
-    pull_stiffness: float = PULL_STIFFNESS
-    pull_damping: float | None = None
+    time_step: float = quantity(
+        1e-3,
+        unit="s",
+        low=0.0,
+        high=0.01,
+        low_open=True,
+        source="ASSUMPTION: 1 ms keeps the explicit cable stable (urdf/frog/README.md)",
+    )
+    mode: str = choice("hard", MODES, source="004 §II-C (hard and soft grasp modes)")
+    closing_speed: float = quantity(
+        2 * math.pi,
+        unit="rad/s",
+        low=0.0,
+        high=100.0,
+        low_open=True,
+        source="004 §II-B (2 pi rad/s)",
+    )
+    spool_radius: float = quantity(
+        11.5e-3, unit="m", low=0.0, high=0.1, low_open=True, source="004 §II-A (11.5 mm)"
+    )
+    f_max: float = quantity(
+        10.0, unit="N", low=0.0, high=100.0, low_open=True, source="004 §II-C (f_max = 10 N)"
+    )
+    offset: float = quantity(0.3, unit="N", low=0.0, source="004 §II-C (c = 0.3 N)")
+    epsilon: float = quantity(0.1, unit="N", low=0.0, source="004 §II-C, §III-A (eps = 0.1 N)")
+    f_nc_position: tuple[float, ...] | None = vector(
+        None,
+        unit="m",
+        min_length=2,
+        optional=True,
+        source="measured by workbench.devices.frog.rigs.closing, 004 §II-C",
+    )
+    f_nc_tension: tuple[float, ...] | None = vector(
+        None,
+        unit="N",
+        min_length=2,
+        low=0.0,
+        optional=True,
+        source="measured by workbench.devices.frog.rigs.closing, 004 §II-C",
+    )
+    cable_stiffness: float = quantity(
+        400.0,
+        unit="N/m",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: the explicit-coupling limit at 1 ms (urdf/frog/README.md)",
+    )
+    cable_damping: float = quantity(
+        0.2, unit="N s/m", low=0.0, source="ASSUMPTION: light damping while taut"
+    )
+    initial_slack: float = quantity(
+        5e-3, unit="m", low=0.0, source="ASSUMPTION: no tension at the open pose"
+    )
+    motor_gain: float = quantity(
+        0.5,
+        unit="",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        source="ASSUMPTION: SpoolMotor tension-limit step gain beta",
+    )
+    flexure: str = choice("maxwell", FLEXURES, source="004 §II-B (generalized Maxwell flexure)")
+    proximal_flexure: MaxwellParams = part(
+        MaxwellParams, default=FROG_PROXIMAL_FLEXURE, source="004 §II-B, calibrated on Fig. 4b"
+    )
+    distal_flexure: MaxwellParams = part(
+        MaxwellParams,
+        default=FROG_DISTAL_FLEXURE,
+        source="ASSUMPTION: the proximal flexure (004 tests one design)",
+    )
+    spring_stiffness: float | None = quantity(
+        None,
+        unit="N m/rad",
+        low=0.0,
+        low_open=True,
+        optional=True,
+        source="ASSUMPTION: None uses the flexures' relaxed stiffness k_eq",
+    )
+    flexure_damping: float = quantity(
+        2e-3, unit="N m s/rad", low=0.0, source="ASSUMPTION: light implicit PD damping"
+    )
+    params: FrogParams = part(FrogParams, source="004 §II-E")
+    geometry: FrogGeometry = part(FrogGeometry, source="urdf/frog/README.md")
+    log_period: float = quantity(
+        5e-3,
+        unit="s",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+        source="004 §II-D (200 Hz data rate)",
+    )
 
     def __post_init__(self) -> None:
-        def positive(name: str, unit: str, high: float = math.inf) -> None:
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= high):
-                raise ValueError(
-                    f"FrogConfig.{name} = {value!r} {unit} must be finite and in (0, {high:g}] "
-                    f"{unit}."
-                )
+        validate(self)
 
-        def nonnegative(name: str, unit: str) -> None:
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ValueError(f"FrogConfig.{name} = {value!r} {unit} must be finite and >= 0.")
-
-        positive("time_step", "s", 0.01)
-        positive("closing_speed", "rad/s", 100.0)
-        positive("spool_radius", "m", 0.1)
-        positive("f_max", "N", 100.0)
-        positive("cable_stiffness", "N/m")
-        positive("log_period", "s", 1.0)
-        positive("object_stiffness", "N/m")
-        for name in ("offset", "epsilon", "cable_damping", "initial_slack", "flexure_damping"):
-            nonnegative(name, "SI")
-        if not 0 < self.motor_gain <= 1:
-            raise ValueError(f"FrogConfig.motor_gain = {self.motor_gain!r} must be in (0, 1].")
-        if self.mode not in MODES:
-            raise ValueError(
-                f"FrogConfig.mode = {self.mode!r} is unknown; expected one of {', '.join(MODES)}."
-            )
-        if self.flexure not in FLEXURES:
-            raise ValueError(
-                f"FrogConfig.flexure = {self.flexure!r} is unknown; expected one of "
-                f"{', '.join(FLEXURES)}."
-            )
-        if self.spring_stiffness is not None:
-            positive("spring_stiffness", "N m/rad")
+    @relation
+    def _soft_mode_has_table(self) -> str | None:
         if self.mode == "soft" and (self.f_nc_position is None or self.f_nc_tension is None):
-            raise ValueError(
-                "FrogConfig.mode = 'soft' needs the no-contact table: pass f_nc_position [m] and "
+            return (
+                "mode = 'soft' needs the no-contact table: pass f_nc_position [m] and "
                 "f_nc_tension [N] (e.g. "
                 "workbench.devices.frog.rigs.closing.measure_no_contact_table())."
             )
+        return None
+
+    @relation
+    def _finger_counts_agree(self) -> str | None:
         if self.params.finger_count != self.geometry.finger_count:
-            raise ValueError(
-                f"FrogConfig: params.finger_count = {self.params.finger_count} differs from "
+            return (
+                f"params.finger_count = {self.params.finger_count} differs from "
                 f"geometry.finger_count = {self.geometry.finger_count}."
             )
+        return None
+
+    @relation
+    def _geometry_is_the_committed_urdf(self) -> str | None:
         if self.geometry != FrogGeometry():
-            raise ValueError(
-                "FrogConfig.geometry must be the default FrogGeometry(): the committed "
-                "urdf/frog/frog.urdf is generated from it. Regenerate the URDF "
-                "(python -m workbench.devices.frog.model) for another geometry."
+            return (
+                "geometry must be the default FrogGeometry(): the committed urdf/frog/frog.urdf "
+                "is generated from it. Regenerate the URDF (python -m "
+                "workbench.devices.frog.model) for another geometry."
             )
-        positive("pull_speed", "m/s", 0.5)
-        positive("pull_stiffness", "N/m")
-        if not (math.isfinite(self.pull_start) and self.pull_start >= 0):
-            raise ValueError(f"FrogConfig.pull_start = {self.pull_start!r} s must be >= 0.")
-        if self.pull_damping is not None:
-            nonnegative("pull_damping", "N s/m")
-        if self.object_mount not in MOUNTS:
-            raise ValueError(
-                f"FrogConfig.object_mount = {self.object_mount!r} is unknown; expected one of "
-                f"{', '.join(MOUNTS)}."
-            )
-        obj = self.grasp_object
-        if obj is None and self.object_mount != "weld":
-            raise ValueError(
-                f"FrogConfig.object_mount = {self.object_mount!r} needs a grasp_object."
-            )
-        if obj is not None:
-            if obj.shape not in SUPPORTED_SHAPES:
-                raise ValueError(
-                    f"FrogConfig.grasp_object shape {obj.shape!r} is not supported; use one of "
-                    f"{', '.join(SUPPORTED_SHAPES)}."
-                )
-            if obj.shape == "prism" and self.object_mount == "weld":
-                raise ValueError(
-                    "FrogConfig.grasp_object: a prism is not supported with the 'weld' mount "
-                    "(use object_mount='pull' or 'free')."
-                )
-            low, high = GRASP_DIAMETER_RANGE
-            width = object_grasp_width(obj)
-            if not low <= width <= high:
-                raise ValueError(
-                    f"FrogConfig.grasp_object {obj.name!r}: grasp width {width * 1e3:.1f}"
-                    f" mm is outside FROG's grasp range [{low * 1e3:.0f}, {high * 1e3:.0f}] mm "
-                    f"(004 §II-A; 110 mm is the practical maximum)."
-                )
-        if self.object_position is not None and (
-            len(self.object_position) != 3 or not all(map(math.isfinite, self.object_position))
-        ):
-            raise ValueError(
-                f"FrogConfig.object_position = {self.object_position!r} must be 3 finite "
-                f"coordinates [m] in W."
-            )
+        return None
 
 
 # ----------------------------------------------------------------------------------- handles
@@ -327,6 +319,7 @@ class FrogDiagram:
             the section tensions [N], cable position p [m], the plant state (q, v), per-link
             contact normal forces [N] and the tension limit f(p) [N].
         config: the FrogConfig used.
+        fixture: the FrogFixture used, or None (no object).
         visualizer: the MeshcatVisualizer if built with a Meshcat, else None.
         simulator: set by whoever simulates the diagram (the rigs), else None.
         object_joint: the crosshead PrismaticJoint ("pull"), the QuaternionFloatingJoint
@@ -352,6 +345,7 @@ class FrogDiagram:
     contact_log: VectorLogSink
     limit_log: VectorLogSink
     config: FrogConfig
+    fixture: FrogFixture | None = None
     visualizer: MeshcatVisualizer | None = None
     simulator: Simulator | None = None
     object_joint: Joint | None = None
@@ -367,8 +361,8 @@ class FrogDiagram:
     def set_object_locked(self, context: Context, locked: bool) -> None:
         """Lock (fixture holds) or unlock (gravity acts) the "free" object in the root
         ``context``; SAP honours joint locking between steps."""
-        if self.config.object_mount != "free" or self.object_joint is None:
-            raise ValueError("set_object_locked needs a FrogConfig(object_mount='free') diagram.")
+        if self.fixture is None or self.fixture.mount != "free" or self.object_joint is None:
+            raise ValueError("set_object_locked needs a FrogFixture(mount='free') diagram.")
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
         if locked:
             self.object_joint.Lock(plant_context)
@@ -384,7 +378,8 @@ class FrogDiagram:
         return np.arange(j.position_start(), j.position_start() + j.num_positions())
 
     def port(self, name: str) -> OutputPort:
-        """An exported output port of the diagram by name."""
+        """An exported output port of the diagram by its full name (``PORTS``, e.g.
+        ``"frog.tension"``)."""
         return self.diagram.GetOutputPort(name)
 
 
@@ -414,13 +409,8 @@ def placement_height(
         raise ValueError(f"clearance = {clearance!r} m must be in (0, 0.02] m.")
     g = FrogGeometry()
     z_top = g.flexure_height + g.finger_length + obj.height + 0.02  # above every finger
-    config = FrogConfig(
-        grasp_object=obj,
-        object_mount="pull",
-        object_position=(lateral[0], lateral[1], z_top),
-        object_rpy=rpy,
-    )
-    frog = build_frog_diagram(config)
+    fixture = FrogFixture(obj, position=(lateral[0], lateral[1], z_top), rpy=rpy, mount="pull")
+    frog = build_frog_diagram(FrogConfig(), fixture)
     context = frog.diagram.CreateDefaultContext()
     plant_context = frog.plant.GetMyMutableContextFromRoot(context)
     sg_context = frog.scene_graph.GetMyContextFromRoot(context)
@@ -496,44 +486,42 @@ def add_frog(
 
 
 def _add_object(
-    plant: MultibodyPlant, config: FrogConfig
+    plant: MultibodyPlant, fixture: FrogFixture, geometry: FrogGeometry
 ) -> tuple[ModelInstanceIndex, Joint | None]:
-    obj = config.grasp_object
+    """Add the fixture's object (contact material of the gripper's ``geometry``) and its
+    mount; returns its model instance and joint (None when welded)."""
+    obj = fixture.grasp_object
     assert obj is not None
     instance = plant.AddModelInstance(f"object_{obj.name}")
     shape, unit = object_shape(obj)
     body = plant.AddRigidBody(obj.name, instance, SpatialInertia(obj.mass, np.zeros(3), unit))
     props = ProximityProperties()
-    stiffness = obj.stiffness if obj.stiffness is not None else config.object_stiffness
+    stiffness = obj.stiffness if obj.stiffness is not None else fixture.object_stiffness
     AddContactMaterial(
-        dissipation=config.geometry.contact_dissipation,
+        dissipation=geometry.contact_dissipation,
         point_stiffness=stiffness,
         friction=CoulombFriction(obj.friction, obj.friction),
         properties=props,
     )
-    props.AddProperty("material", "relaxation_time", config.geometry.relaxation_time)
+    props.AddProperty("material", "relaxation_time", geometry.relaxation_time)
     plant.RegisterCollisionGeometry(body, RigidTransform(), shape, f"{obj.name}_collision", props)
     plant.RegisterVisualGeometry(
         body, RigidTransform(), shape, f"{obj.name}_visual", np.array([0.3, 0.6, 0.9, 0.6])
     )
-    p_WO = (
-        central_object_position(config.geometry)
-        if config.object_position is None
-        else config.object_position
-    )
-    X_WO = RigidTransform(RollPitchYaw(*config.object_rpy), np.asarray(p_WO, dtype=float))
-    if config.object_mount == "weld":
+    p_WO = central_object_position(geometry) if fixture.position is None else fixture.position
+    X_WO = RigidTransform(RollPitchYaw(*fixture.rpy), np.asarray(p_WO, dtype=float))
+    if fixture.mount == "weld":
         # Held by a fixture, like the Instron tests of 004 §III-A.
         plant.WeldFrames(plant.world_frame(), body.body_frame(), X_WO)
         return instance, None
-    if config.object_mount == "free":
+    if fixture.mount == "free":
         joint = plant.AddJoint(
             QuaternionFloatingJoint(f"{obj.name}_free", plant.world_frame(), body.body_frame())
         )
         joint.SetDefaultPose(X_WO)
         return instance, joint
     # "pull": a crosshead along W +z through p_WO (004 Fig. 6a); q = 0 at X_WO. The joint frame
-    # J on the object has the world's orientation, so the axis z_J is W +z for any object_rpy.
+    # J on the object has the world's orientation, so the axis z_J is W +z for any rpy.
     frame_W = plant.AddFrame(
         FixedOffsetFrame("crosshead_fixture", plant.world_frame(), RigidTransform(p_WO))
     )
@@ -544,12 +532,9 @@ def _add_object(
     )
     joint = plant.AddJoint(PrismaticJoint("crosshead", frame_W, frame_O, [0.0, 0.0, 1.0]))
     actuator = plant.AddJointActuator("crosshead", joint)
-    kd = (
-        2 * math.sqrt(config.pull_stiffness * obj.mass)
-        if config.pull_damping is None
-        else config.pull_damping
-    )
-    actuator.set_controller_gains(PdControllerGains(p=config.pull_stiffness, d=kd))
+    pull = fixture.pull
+    kd = 2 * math.sqrt(pull.stiffness * obj.mass) if pull.damping is None else pull.damping
+    actuator.set_controller_gains(PdControllerGains(p=pull.stiffness, d=kd))
     return instance, joint
 
 
@@ -571,8 +556,8 @@ class FingerContactForces(LeafSystem):
         super().__init__()
         self._rows: dict[int, int] = {}
         for i in range(n):
-            for k, part in enumerate(("proximal", "distal")):
-                body = plant.GetBodyByName(f"finger{i}_{part}", instance)
+            for k, link in enumerate(("proximal", "distal")):
+                body = plant.GetBodyByName(f"finger{i}_{link}", instance)
                 self._rows[int(body.index())] = k * n + i
         self._n = n
         self._results_port = self.DeclareAbstractInputPort(
@@ -611,33 +596,16 @@ def _flexure_systems(
     return kp, None
 
 
-def build_frog_diagram(
-    config: FrogConfig | None = None, meshcat: Meshcat | None = None
-) -> FrogDiagram:
-    """Build the FROG diagram of ``config`` (optionally visualised in ``meshcat``)."""
-    config = FrogConfig() if config is None else config
-    g = config.geometry
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
-        builder,
-    )
-    n_joints = 2 * g.finger_count
-    kp, maxwell = _flexure_systems(builder, config, n_joints)
-    frog = add_frog(plant, flexure_stiffness=kp, flexure_damping=config.flexure_damping, geometry=g)
-    expected = tuple(
-        name
-        for i in range(g.finger_count)
-        for name in (frog.proximal_joints[i], frog.distal_joints[i])
-    )
-    if frog.joint_names != expected:
-        raise RuntimeError(f"unexpected FROG actuator order {frog.joint_names}")
-    object_instance, object_joint = (
-        _add_object(plant, config) if config.grasp_object is not None else (None, None)
-    )
-    plant.Finalize()
-
-    # Flexures: desired state (q_d, v_d = 0) of the PD actuators.
+def _connect_flexures(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    frog: FrogHandles,
+    maxwell: MaxwellJoints | None,
+    config: FrogConfig,
+) -> None:
+    """The flexures' desired state (q_d, v_d = 0) of the PD actuators: the MaxwellJoints'
+    pd_target (and its knee torque as actuation), or the constant rest angles."""
+    n_joints = len(frog.joint_names)
     q_index = np.array([plant.GetJointByName(n).position_start() for n in frog.joint_names])
     desired = plant.get_desired_state_input_port(frog.model_instance)
     if maxwell is not None:
@@ -657,18 +625,23 @@ def build_frog_diagram(
             maxwell.get_knee_torque_output_port(),
             plant.get_actuation_input_port(frog.model_instance),
         )
-    else:
-        rest = np.array(
-            [
-                (config.proximal_flexure if j % 2 == 0 else config.distal_flexure).rest_angle
-                for j in range(n_joints)
-            ]
-        )
-        source = builder.AddSystem(ConstantVectorSource(np.concatenate([rest, np.zeros(n_joints)])))
-        source.set_name("flexure_rest")
-        builder.Connect(source.get_output_port(), desired)
+        return
+    rest = np.array(
+        [
+            (config.proximal_flexure if j % 2 == 0 else config.distal_flexure).rest_angle
+            for j in range(n_joints)
+        ]
+    )
+    source = builder.AddSystem(ConstantVectorSource(np.concatenate([rest, np.zeros(n_joints)])))
+    source.set_name("flexure_rest")
+    builder.Connect(source.get_output_port(), desired)
 
-    # Cable: rest length = path at the open pose (q = 0) + the initial slack.
+
+def _add_cable_and_motor(
+    builder: DiagramBuilder, plant: MultibodyPlant, frog: FrogHandles, config: FrogConfig
+) -> tuple[CableTendon, SpoolMotor, GraspModeController]:
+    """The cable (rest length = path at the open pose q = 0 + the initial slack), the spool
+    motor and the grasp-mode controller, wired to each other and to the plant."""
     ratio = config.params.capstan_ratio
     q0 = plant.GetPositions(plant.CreateDefaultContext())
     probe = CableTendon(plant, frog.guide_sections, [ratio], config.cable_stiffness, 0.0, 0.0)
@@ -721,19 +694,68 @@ def build_frog_diagram(
     builder.Connect(
         controller.get_tension_limit_output_port(), motor.get_tension_limit_input_port()
     )
-    crosshead = None
-    pull_force_log = None
-    if config.object_mount == "pull":
+    return tendon, motor, controller
+
+
+def _add_pull_tester(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    pull: PullTester,
+    object_instance: ModelInstanceIndex,
+    log_period: float,
+) -> tuple[CrossheadTrajectory, VectorLogSink]:
+    """The crosshead trajectory driving the object's PD actuator, and the load cell (its
+    effort, exported as "pull_tester.force") with its logger."""
+    crosshead = builder.AddSystem(CrossheadTrajectory(pull.speed, pull.start))
+    crosshead.set_name("crosshead")
+    builder.Connect(
+        crosshead.get_desired_state_output_port(),
+        plant.get_desired_state_input_port(object_instance),
+    )
+    load_cell = plant.get_net_actuation_output_port(object_instance)
+    builder.ExportOutput(load_cell, "pull_tester.force")
+    return crosshead, LogVectorOutput(load_cell, builder, log_period)
+
+
+def build_frog_diagram(
+    config: FrogConfig | None = None,
+    fixture: FrogFixture | None = None,
+    meshcat: Meshcat | None = None,
+) -> FrogDiagram:
+    """Build the FROG diagram of ``config`` around the object of ``fixture`` (None: no object),
+    optionally visualised in ``meshcat``."""
+    config = FrogConfig() if config is None else config
+    if not isinstance(config, FrogConfig):
+        raise ValueError(f"config = {config!r} must be a FrogConfig.")
+    if fixture is not None and not isinstance(fixture, FrogFixture):
+        raise ValueError(f"fixture = {fixture!r} must be a FrogFixture or None.")
+    g = config.geometry
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=config.time_step, discrete_contact_approximation="sap"),
+        builder,
+    )
+    kp, maxwell = _flexure_systems(builder, config, 2 * g.finger_count)
+    frog = add_frog(plant, flexure_stiffness=kp, flexure_damping=config.flexure_damping, geometry=g)
+    expected = tuple(
+        name
+        for i in range(g.finger_count)
+        for name in (frog.proximal_joints[i], frog.distal_joints[i])
+    )
+    if frog.joint_names != expected:
+        raise RuntimeError(f"unexpected FROG actuator order {frog.joint_names}")
+    object_instance, object_joint = (
+        _add_object(plant, fixture, g) if fixture is not None else (None, None)
+    )
+    plant.Finalize()
+    _connect_flexures(builder, plant, frog, maxwell, config)
+    tendon, motor, controller = _add_cable_and_motor(builder, plant, frog, config)
+    crosshead = pull_force_log = None
+    if fixture is not None and fixture.mount == "pull":
         assert object_instance is not None
-        crosshead = builder.AddSystem(CrossheadTrajectory(config.pull_speed, config.pull_start))
-        crosshead.set_name("crosshead")
-        builder.Connect(
-            crosshead.get_desired_state_output_port(),
-            plant.get_desired_state_input_port(object_instance),
+        crosshead, pull_force_log = _add_pull_tester(
+            builder, plant, fixture.pull, object_instance, config.log_period
         )
-        load_cell = plant.get_net_actuation_output_port(object_instance)
-        builder.ExportOutput(load_cell, "pull_force")
-        pull_force_log = LogVectorOutput(load_cell, builder, config.log_period)
     contact = builder.AddSystem(FingerContactForces(plant, frog.model_instance, g.finger_count))
     contact.set_name("finger_contact_forces")
     builder.Connect(plant.get_contact_results_output_port(), contact.get_input_port())
@@ -745,13 +767,13 @@ def build_frog_diagram(
     contact_log = LogVectorOutput(contact.get_output_port(), builder, period)
     limit_log = LogVectorOutput(controller.get_tension_limit_output_port(), builder, period)
     for port, name in (
-        (tendon.get_tension_output_port(), "tension"),
-        (tendon.get_cable_position_output_port(), "cable_position"),
-        (tendon.get_generalized_force_output_port(), "cable_generalized_force"),
-        (motor.get_motor_torque_output_port(), "motor_torque"),
+        (tendon.get_tension_output_port(), "frog.tension"),
+        (tendon.get_cable_position_output_port(), "frog.cable_position"),
+        (tendon.get_generalized_force_output_port(), "frog.cable_generalized_force"),
+        (motor.get_motor_torque_output_port(), "frog.motor_torque"),
         (plant.get_state_output_port(), "plant_state"),
         (plant.get_contact_results_output_port(), "contact_results"),
-        (contact.get_output_port(), "finger_contact_force"),
+        (contact.get_output_port(), "frog.finger_contact_force"),
     ):
         builder.ExportOutput(port, name)
     visualizer = (
@@ -778,6 +800,7 @@ def build_frog_diagram(
         contact_log=contact_log,
         limit_log=limit_log,
         config=config,
+        fixture=fixture,
         visualizer=visualizer,
         object_joint=object_joint,
         crosshead=crosshead,

@@ -1,11 +1,9 @@
 """FROG grasp-force bounds: the planar distal-grasp analysis of 004 §II-E (eqs. 1-6).
 
-Geometry (004 Fig. 5a, top view). Finger i moves radially along the direction at angle 2*pi*i/n
-from the palm centre O; its cable guide / contact point P_i lies at distance l_i from O. The cable
-runs P_0 -> P_1 -> ... -> P_{n-1} -> P_0. In the triangle (O, P_i, P_{i+1}) the angle at O is
-2*pi/n, so the angles at P_i and P_{i+1} sum to 2c with c = (n - 2) * pi / (2n). theta_i is the
-angle at P_i between the outgoing segment and the inward radial direction, so the incoming
-segment meets finger i+1 at 2c - theta_i (for n = 5, 2c = 3*pi/5 as printed in 004 eqs. 2-6).
+Finger i moves radially at angle 2 pi i / n; its contact P_i lies at distance l_i from the palm
+centre, the cable runs P_0 -> ... -> P_{n-1} -> P_0, and theta_i is the angle at P_i between the
+outgoing segment and the inward radial direction; c = (n - 2) pi / (2n) (geometry of 004 Fig. 5a:
+urdf/frog/README.md, "Planar grasp-force model").
 
 * Sine rule (004 eq. 5): l_{i+1} = l_i * sin(theta_i) / sin(2c - theta_i).
 * Radial force balance (004 eqs. 2-3): each traverse pulls finger i inwards with
@@ -17,9 +15,6 @@ segment meets finger i+1 at 2c - theta_i (for n = 5, 2c = 3*pi/5 as printed in 0
   and cos(theta) + cos(2c - theta) = 2 cos(c) cos(theta - c).
 * Force positivity gives pi/2 - 2*pi/n <= theta_i <= pi/2 (pi/10 .. pi/2 for n = 5), i.e.
   |theta_i - c| <= pi/n.
-
-The physical parameters enter only through the positive factor alpha * F_t: the extremal angles
-depend on the finger count alone.
 """
 
 from __future__ import annotations

@@ -10,19 +10,9 @@ here with ``scipy.signal.lfilter``). For given log tau the stiffnesses are the n
 squares solution; ``scipy.optimize.least_squares`` searches the 5 log time constants from several
 seeded starts and keeps the lowest cost. The record must start from a relaxed flexure
 (x_i,0 = q_0), as the rig's chirp does; the rest angle q_r is the rig's zero (known, passed in).
-
-Structure assumed from 004 §II-B: four "fast" branches searched in [2h, 10 s] and one slow branch
-in [10 s, T/2]. Without it, spare fast branches drift and split the slow one (85 s + 105 s), which
-fits equally well but labels the branches arbitrarily. The 10 s split is well above the paper's
-5/3 s, so whether the fast four land below 5/3 s is still a result of the fit, not imposed.
-
-What the data can and cannot tell (Cramer-Rao bounds, :attr:`MaxwellFit.relative_std`): a chirp
-whose fastest content is 0.25 Hz only sees time scales above ~1/(2 pi 0.25 Hz) = 0.64 s. The four
-fast branches, all below 5/3 s (004 §II-B), overlap within a factor of 8 in tau; their individual
-k_i, tau_i have bounds of 25-100 % or more at the paper's noise level and are NOT identifiable one
-by one. Identifiable, and therefore what :data:`RECOVERY_TOLERANCES` states, are: k_eq, the slow
-branch (k_5, tau_5) and the relaxation stiffness G(t) for t >= 5 s, i.e. the
-behaviour on the time scale of the 5 s closing and beyond that the gripper model uses.
+Four fast branches are searched in [2h, 10 s], one slow branch in [10 s, T/2]; only k_eq, the
+slow branch and G(t >= 5 s) are identifiable (Cramer-Rao bounds, :data:`RECOVERY_TOLERANCES`).
+Why: urdf/frog/README.md, "Maxwell identification".
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 Public API: :mod:`.diagram` (``add_haptic_hand``, ``build_haptic_hand_diagram``,
 ``add_bottle``), :mod:`.kinematics`, the sensor and motor systems (:mod:`.systems`), the motor
-network (:mod:`.motor_model`) and the calibration and force-tracking rigs. Sources and
-assumptions: ``urdf/haptic_hand/README.md``.
+network (:mod:`.motor_model`), the calibration and force-tracking rigs
+(``build_force_tracking_diagram``: exported ports under ``haptic_hand.``) and the analyses'
+:mod:`.figures` and :mod:`.tables`. Sources and assumptions: ``urdf/haptic_hand/README.md``.
 """
 
 from __future__ import annotations

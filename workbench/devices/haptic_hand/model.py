@@ -4,24 +4,14 @@ The URDF is generated from :class:`~workbench.devices.haptic_hand.params.hand.Ha
 (``python -m workbench.devices.haptic_hand.model`` rewrites it) and committed;
 ``tests/haptic_hand/test_haptic_hand.py`` checks the committed file equals :func:`haptic_hand_urdf`.
 
-Links and frames (monogram notation, see :mod:`workbench.devices.haptic_hand.params.hand`):
-
-* ``palm`` (frame H): a disc from z = -palm_height up to z = 0 (its top face), z up.
-* ``finger{i}_link1``: joint ``finger{i}_joint1`` revolute about z, at F_i (p_HoFio_H =
-  r_b (cos phi_i, sin phi_i, 0), R_HFi = R_z(phi_i)); at q1 = 0 the link frame is F_i. It carries
-  motor 2 (a 34 x 26 x 20 mm box).
-* ``finger{i}_link2``: joint ``finger{i}_joint2`` at (l1, 0, d) in link 1, axis -y, so q2 > 0 turns
-  x up toward +z (R_-y(q) x = (cos q, 0, sin q)); it carries motor 3.
-* ``finger{i}_link3``: joint ``finger{i}_joint3`` at (l2, 0, 0) in link 2, axis -y.
-* ``finger{i}_pad``: welded to link 3 at (l3, 0, 0): the pad centre is the fingertip point p of
-  003 eq. 1; the pad's normal is +z of link 3 (the inner side of the curl: at the experiment pose
-  it faces the palm axis). Visual: the 9.53 x 0.2 mm disc; collision ``finger{i}_pad_collision``:
-  a flat ellipsoid of the same footprint and thickness (its deepest point is its centre).
-
-Each joint has a transmission and actuator ``finger{i}_motor{k}`` (the XL330's output torque is
-the plant's actuation input; rotor inertia reflected by the gear ratio; no PD gains: the motor's
-own position loop is a separate system). Effort and velocity limits are the stall torque and
-no-load speed.
+Links and frames (monogram notation; in full: ``urdf/haptic_hand/README.md``, "Structure and
+frames"): ``palm`` (frame H, a disc below z = 0); ``finger{i}_link1`` revolute about z at F_i
+(carries motor 2); ``finger{i}_link2`` at (l1, 0, d) in link 1, axis -y (carries motor 3);
+``finger{i}_link3`` at (l2, 0, 0) in link 2, axis -y; ``finger{i}_pad`` welded to link 3 at
+(l3, 0, 0): the pad centre is the fingertip point p of 003 eq. 1, its normal +z of link 3
+(collision: a flat ellipsoid, ``finger{i}_pad_collision``). Each joint has an actuator
+``finger{i}_motor{k}`` (the XL330's output torque; rotor inertia reflected by the gear ratio;
+no PD gains); effort and velocity limits are the stall torque and no-load speed.
 """
 
 from __future__ import annotations

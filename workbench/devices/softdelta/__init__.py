@@ -1,9 +1,11 @@
 """SoftDelta (001): a delta robot on three qbmove variable-stiffness actuators.
 
-Public API: :mod:`.diagram` (``add_softdelta``, ``build_softdelta_diagram``,
-``SoftDeltaConfig``), :mod:`.kinematics`, the Cartesian stiffness (:mod:`.stiffness`), ILC
-(:mod:`.ilc`) and the rigs in :mod:`.rigs`. Sources and assumptions:
-``urdf/softdelta/README.md``.
+Public API: :mod:`.model` (the URDF generator), :mod:`.diagram` (``add_softdelta``,
+``build_softdelta_diagram``, ``SoftDeltaConfig``; ports ``softdelta.<name>``),
+:mod:`.kinematics`, the Cartesian stiffness (:mod:`.stiffness`, :mod:`.grasp_stiffness`), ILC
+(:mod:`.ilc`), the rigs in :mod:`.rigs` (each with its own config, e.g.
+``rigs.displacement.DisplacementRigConfig``) and the analyses' figures (:mod:`.figures`).
+Sources and assumptions: ``urdf/softdelta/README.md``.
 """
 
 from __future__ import annotations
@@ -24,8 +26,8 @@ def build(params: SoftDeltaGeometry | None = None, *, meshcat=None) -> BuiltDevi
 
     def prepare(context) -> None:
         delta.set_initial_state(context, LIFTED_Q)
-        delta.diagram.GetInputPort("equilibrium_preset").FixValue(context, command)
-        delta.diagram.GetInputPort("platform_force").FixValue(context, np.zeros(3))
+        delta.diagram.GetInputPort("softdelta.equilibrium_preset").FixValue(context, command)
+        delta.diagram.GetInputPort("softdelta.platform_force").FixValue(context, np.zeros(3))
 
     return BuiltDevice(delta.diagram, delta.plant, prepare, delta)
 

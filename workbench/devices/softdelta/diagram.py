@@ -1,25 +1,24 @@
 """SoftDelta and its rigid counterpart as SAP MultibodyPlants (001 §III-B, §IV-A.2).
 
-Model (``urdf/softdelta/softdelta.urdf``, generated here from SoftDeltaGeometry): the base is
-welded at X_WB = (0, 0, base_height); three upper arms on revolute joints ``leg{i}_joint`` whose
-angle is the q_i of :mod:`workbench.devices.softdelta.kinematics` (0 rad = arm pi/4 below the
-base plane, positive lifts); the platform rides an x-y-z prismatic chain (``platform_x/y/z``,
-positions = p_BoPo_B [m]) that keeps it translating, which is what the parallelogram forearms do
-(001 §III-B). Each parallelogram is then equivalent to one distance constraint, elbow point to
-platform joint point, length L_b: ``add_softdelta`` adds three ``AddDistanceConstraint`` (SAP).
+``add_softdelta`` loads the model of :mod:`workbench.devices.softdelta.model`, welds the point
+payload to the platform and adds the three forearm distance constraints (elbow point to platform
+joint point, length L_b, SAP); ``add_softdelta_actuation`` gives the rigid robot its PD gains;
+``wire_softdelta`` adds the actuation systems around the finalized plant;
+``build_softdelta_diagram`` is the robot alone, exporting its ports as ``softdelta.<name>``.
+A test rig (e.g. :mod:`workbench.devices.softdelta.rigs.displacement`) joins through the
+:class:`SoftDeltaRig` hook, so this module imports no rig.
 
 Actuation: "soft" = three QbMoveVSA (001 §III-B eq. 1) whose explicit spring torque enters the
 plant's actuation input; "rigid" = Maxon DCX22S + GPX22HP 231:1 (001 §IV-A.2) as JointActuators
 with stiff PD gains (implicit under SAP), effort-limited at the gearhead output. The board's PID
-(001 §IV-A.2) is modelled as PD: the integral term is omitted (ASSUMPTION), so under a static
-load tau the joint sits tau / Kp from its set point (a few mrad with the defaults).
+is modelled as PD (ASSUMPTION, ``urdf/softdelta/README.md``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -55,14 +54,18 @@ from pydrake.systems.primitives import (
 from scipy.optimize import brentq
 
 from workbench.core.models import make_parser
-from workbench.core.urdf_text import inertial, number
+from workbench.core.quantity import choice, part, quantity, relation, validate
 from workbench.devices.softdelta import kinematics as kin
+from workbench.devices.softdelta.model import (
+    ARM_LIMITS,
+    SOFTDELTA_URL,
+    XY_LIMIT,
+    Z_LIMITS,
+    softdelta_urdf,
+)
 from workbench.devices.softdelta.params.delta import (
-    ARM_MASS,
-    ELBOW_MASS,
     FT_SENSOR_MASS,
     GRIPPER_MASS,
-    PLATFORM_MASS,
     SoftDeltaGeometry,
 )
 from workbench.devices.softdelta.params.qbmove import QbMoveParams, spring_torque
@@ -70,247 +73,130 @@ from workbench.devices.softdelta.systems.qbmove_vsa import QbMoveVSA
 
 __all__ = [
     "ROBOTS",
-    "SOFTDELTA_URL",
     "PlatformForce",
     "SoftDeltaConfig",
     "SoftDeltaDiagram",
     "SoftDeltaHandles",
     "SoftDeltaPorts",
+    "SoftDeltaRig",
+    "actuator_rows",
     "add_softdelta",
     "add_softdelta_actuation",
     "build_softdelta_diagram",
     "initial_state",
-    "softdelta_urdf",
     "wire_softdelta",
-    "write_softdelta_urdf",
 ]
 
-SOFTDELTA_URL = "package://workbench_models/softdelta/softdelta.urdf"
 ROBOTS = ("soft", "rigid")
-GRAVITY = 9.81  # [m/s^2] Drake's default |g|
-
-#: [kg] and [kg m^2] each intermediate body of the prismatic chain: massless in the real robot,
-#: small so it does not change the dynamics (< 0.1 % of the platform mass) yet keeps M regular.
-CHAIN_MASS = 1e-4
-CHAIN_INERTIA = 1e-8
-#: [N m s/rad] viscous damping of each actuated joint: bearing + output-shaft friction,
-#: ASSUMPTION (001 eq. 1 has none; without it the soft robot would ring forever).
-ARM_DAMPING = 0.3
-#: [N s/m] viscous damping of each prismatic coordinate: friction of the 12 passive revolutes of
-#: the parallelograms, ASSUMPTION (small: a 1 kg platform has a 1 s time constant).
-CHAIN_DAMPING = 1.0
-#: [rad] arm joint limits (hard stops, ASSUMPTION: well outside the workspace used in 001 §IV).
-ARM_LIMITS = (-1.5, 1.5)
-#: [m] prismatic limits of p_BoPo_B: x, y in +-0.35 (inside the 1 m frame), z from just above the
-#: frame bottom to 0.2 m below the base (ASSUMPTION: stops only reached without constraints).
-XY_LIMIT = 0.35
-Z_LIMITS = (-0.94, -0.2)
-
-
-def _f(x: float) -> str:
-    """A number for the URDF: 12 significant digits (angles exact to 1e-12 rad), -0 as 0."""
-    return number(x, 12)
-
-
-def _inertial(m: float, com: tuple[float, float, float], i: tuple[float, float, float]) -> str:
-    return inertial(m, com, i, 12)
-
-
-def arm_inertia(g: SoftDeltaGeometry) -> tuple[float, float, tuple[float, float, float]]:
-    """(mass [kg], com x [m], central inertia (ixx, iyy, izz) [kg m^2]) of an arm link.
-
-    Arm frame: origin on the joint axis, x along the arm to the elbow. Thin rod ARM_MASS plus a
-    point ELBOW_MASS at x = L_a.
-    """
-    la = g.upper_arm_length
-    m = ARM_MASS + ELBOW_MASS
-    xc = (ARM_MASS * la / 2 + ELBOW_MASS * la) / m
-    i_perp = ARM_MASS * la**2 / 12 + ARM_MASS * (la / 2 - xc) ** 2 + ELBOW_MASS * (la - xc) ** 2
-    return m, xc, (1e-6, i_perp, i_perp)
-
-
-def softdelta_urdf(geometry: SoftDeltaGeometry | None = None) -> str:
-    """The SoftDelta URDF (no constraints, no payload: :func:`add_softdelta` adds both).
-
-    Leg i joint frame: at s_i = R u_i, rpy = (0, joint_zero_angle, phi_i), so its x points along
-    the arm at q = 0 (pi/4 below the base plane); axis -y (= -v_i), so q > 0 lifts the arm and
-    theta_i = joint_zero_angle - q_i as in :mod:`workbench.devices.softdelta.kinematics`.
-    """
-    g = SoftDeltaGeometry() if geometry is None else geometry
-    m_arm, xc, i_arm = arm_inertia(g)
-    la, r = g.upper_arm_length, g.platform_radius
-    out = [
-        '<?xml version="1.0"?>\n',
-        "<!-- GENERATED by `python -m workbench.devices.softdelta.diagram` from SoftDeltaGeometry; "
-        "do\n"
-        "     not edit by hand. Sources and assumptions: urdf/softdelta/README.md. SI units.\n"
-        "     The forearm parallelograms are distance constraints added in code. -->\n",
-        '<robot name="softdelta">\n',
-        '  <material name="alu"><color rgba="0.7 0.7 0.75 1"/></material>\n',
-        '  <material name="qb"><color rgba="0.15 0.15 0.15 1"/></material>\n',
-        '  <material name="plat"><color rgba="0.9 0.5 0.2 1"/></material>\n',
-        '  <link name="base">\n'
-        + _inertial(1.0, (0, 0, 0), (0.01, 0.01, 0.02))
-        + '    <visual name="base_visual">\n'
-        f'      <geometry><cylinder radius="{_f(g.base_radius + 0.03)}" length="0.01"/>'
-        "</geometry>\n"
-        '      <material name="qb"/>\n    </visual>\n  </link>\n',
-    ]
-    for i, phi in enumerate(g.leg_azimuths, start=1):
-        s = (g.base_radius * math.cos(phi), g.base_radius * math.sin(phi), 0.0)
-        out.append(
-            f'  <link name="leg{i}_arm">\n'
-            + _inertial(m_arm, (xc, 0, 0), i_arm)
-            + f'    <visual name="leg{i}_arm_visual">\n'
-            f'      <origin xyz="{_f(la / 2)} 0 0" rpy="0 {_f(math.pi / 2)} 0"/>\n'
-            f'      <geometry><cylinder radius="0.01" length="{_f(la)}"/></geometry>\n'
-            '      <material name="alu"/>\n    </visual>\n'
-            f'    <visual name="leg{i}_elbow_visual">\n      <origin xyz="{_f(la)} 0 0"/>\n'
-            '      <geometry><sphere radius="0.015"/></geometry>\n'
-            '      <material name="qb"/>\n    </visual>\n  </link>\n'
-            f'  <joint name="leg{i}_joint" type="revolute">\n'
-            f'    <parent link="base"/>\n    <child link="leg{i}_arm"/>\n'
-            f'    <origin xyz="{_f(s[0])} {_f(s[1])} 0" rpy="0 {_f(g.joint_zero_angle)} '
-            f'{_f(phi)}"/>\n'
-            '    <axis xyz="0 -1 0"/>\n'
-            f'    <limit lower="{_f(ARM_LIMITS[0])}" upper="{_f(ARM_LIMITS[1])}" effort="100" '
-            'velocity="100"/>\n'
-            f'    <dynamics damping="{_f(ARM_DAMPING)}"/>\n  </joint>\n'
-            f'  <transmission name="leg{i}_transmission">\n'
-            "    <type>transmission_interface/SimpleTransmission</type>\n"
-            f'    <joint name="leg{i}_joint">\n'
-            "      <hardwareInterface>EffortJointInterface</hardwareInterface>\n    </joint>\n"
-            f'    <actuator name="leg{i}_actuator"/>\n  </transmission>\n'
-        )
-    chain = [("platform_x", "1 0 0"), ("platform_y", "0 1 0")]
-    parent = "base"
-    for name, axis in chain:
-        out.append(
-            f'  <link name="{name}_slider">\n'
-            + _inertial(CHAIN_MASS, (0, 0, 0), (CHAIN_INERTIA,) * 3)
-            + "  </link>\n"
-            f'  <joint name="{name}" type="prismatic">\n    <parent link="{parent}"/>\n'
-            f'    <child link="{name}_slider"/>\n    <axis xyz="{axis}"/>\n'
-            f'    <limit lower="{_f(-XY_LIMIT)}" upper="{_f(XY_LIMIT)}" effort="0" '
-            'velocity="100"/>\n'
-            f'    <dynamics damping="{_f(CHAIN_DAMPING)}"/>\n  </joint>\n'
-        )
-        parent = f"{name}_slider"
-    i_plat = PLATFORM_MASS * r**2 / 4  # thin disc of radius r, ASSUMPTION
-    out.append(
-        '  <link name="platform">\n'
-        + _inertial(PLATFORM_MASS, (0, 0, 0), (i_plat, i_plat, 2 * i_plat))
-        + '    <visual name="platform_visual">\n'
-        f'      <geometry><cylinder radius="{_f(r)}" length="0.01"/></geometry>\n'
-        '      <material name="plat"/>\n    </visual>\n  </link>\n'
-        '  <joint name="platform_z" type="prismatic">\n'
-        f'    <parent link="{parent}"/>\n    <child link="platform"/>\n'
-        '    <axis xyz="0 0 1"/>\n'
-        f'    <limit lower="{_f(Z_LIMITS[0])}" upper="{_f(Z_LIMITS[1])}" effort="0" '
-        'velocity="100"/>\n'
-        f'    <dynamics damping="{_f(CHAIN_DAMPING)}"/>\n  </joint>\n'
-    )
-    out.append("</robot>\n")
-    return "".join(out)
-
-
-def write_softdelta_urdf(path: Path | None = None) -> Path:
-    """Write :func:`softdelta_urdf` (default geometry) to ``urdf/softdelta/softdelta.urdf``."""
-    from workbench.core import atomic
-    from workbench.core.paths import model_dir
-
-    target = model_dir() / "softdelta" / "softdelta.urdf" if path is None else Path(path)
-    return atomic.write_text(target, softdelta_urdf())
-
 
 # ------------------------------------------------------------------------------------ config
 
 
-def _positive(name: str, value: float, unit: str, allow_zero: bool = False) -> None:
-    ok = isinstance(value, (int, float)) and math.isfinite(value)
-    ok = ok and (value >= 0.0 if allow_zero else value > 0.0)
-    if not ok:
-        bound = "[0, inf)" if allow_zero else "(0, inf)"
-        raise ValueError(f"SoftDeltaConfig.{name} = {value!r} {unit} must be finite in {bound}.")
-
-
 @dataclass(frozen=True)
 class SoftDeltaConfig:
-    """Everything ``build_softdelta_diagram`` needs (SI units; validated on construction).
+    """What the SoftDelta is: robot, actuation, payload (SI units; validated on construction).
+
+    A test rig's settings are not here: they belong to the rig (e.g.
+    :class:`workbench.devices.softdelta.rigs.displacement.DisplacementRigConfig`).
 
     Attributes:
         robot: "soft" (three qbmove Advanced VSAs, 001 §III-B) or "rigid" (Maxon DCX22S +
             GPX22HP 231:1 under PID, 001 §IV-A.2).
         time_step: [s] discrete SAP plant step (also the VSA motor update period).
-        preset: [rad] qbmove preset p >= 0 (theta1 - theta2 = 2 p); 0 is "soft" (001 §IV-A).
-        gripper_mass: [kg] Pisa/IIT SoftGripper, 590 g (001 §III-A).
-        sensor_mass: [kg] ATI mini 45 F/T sensor, 91.7 g (001 §IV-A.2).
-        payload_offset: [m] payload centre of mass below the platform origin. ASSUMPTION: half
-            the tool length (it does not affect the statics: the platform only translates).
+        preset: [rad] qbmove preset p in [0, qbmove.max_preset] (theta1 - theta2 = 2 p).
+        gripper_mass, sensor_mass: [kg] point payload carried by the platform.
+        payload_offset: [m] payload centre of mass below the platform origin.
         geometry: the SoftDeltaGeometry (kinematics of both robots, 001 §IV-A.2 "equal size").
         qbmove: QbMoveParams of the three VSAs.
-        kp: [N m/rad] rigid joint proportional gain. ASSUMPTION "stiff PID": 300 N m/rad, ~3x
-            the qbmove's maximum tangent stiffness (99 N m/rad), 3 mrad error per N m.
-        kd: [N m s/rad] rigid joint derivative gain. ASSUMPTION: ~critical for the ~0.06 kg m^2
-            reflected platform inertia (2 sqrt(300 * 0.06) = 8.5).
-        motor_rated_torque: [N m] DCX22S continuous torque at the 231:1 output. ASSUMPTION:
-            ~10 mN m motor (15 W class, same power as the qbmove, 001 §IV-A.2) x 231 x 0.7
-            (4-stage gearhead efficiency) = 1.6 N m. Recorded only.
-        motor_peak_torque: [N m] effort limit of the rigid joints. ASSUMPTION: the GPX22HP's
-            ~3 N m intermittent output torque.
-        motor_speed_limit: [rad/s] DCX22S no-load ~10,000 rpm / 231 = 4.5 rad/s. ASSUMPTION;
-            recorded (a PD set point is not speed-limited here).
-        displacement_rig: add the static-displacement rig (001 §IV-B validation): PD-controlled
-            JointActuators on the platform's x, y, z coordinates (implicit under SAP), exported
-            input "rig_position" (3) p_BoPo_B set point [m] and output "rig_force" (3) [N], the
-            force the rig applies on the platform, expressed in B (= W up to the base offset).
-        rig_stiffness: [N/m] rig PD proportional gain (default 1e5: 0.1 mm error at 10 N; the
-            error does not matter, the rig reports the actual position).
-        rig_damping: [N s/m] rig PD derivative gain (default 1e3, ~1.6x critical for the
-            ~1 kg platform + payload + reflected arm inertia: 2 sqrt(1e5 * 1) = 632).
+        kp, kd: rigid joint PD gains [N m/rad], [N m s/rad].
+        motor_rated_torque, motor_peak_torque: [N m] rigid drive at the 231:1 output (the peak
+            is the effort limit; the rated torque is recorded only).
+        motor_speed_limit: [rad/s] rigid drive output speed (recorded; a PD set point is not
+            speed-limited here).
     """
 
-    robot: str = "soft"
-    time_step: float = 1e-3
-    preset: float = 0.0
-    gripper_mass: float = GRIPPER_MASS
-    sensor_mass: float = FT_SENSOR_MASS
-    payload_offset: float = 0.1
-    geometry: SoftDeltaGeometry = field(default_factory=SoftDeltaGeometry)
-    qbmove: QbMoveParams = field(default_factory=QbMoveParams)
-    kp: float = 300.0
-    kd: float = 8.0
-    motor_rated_torque: float = 1.6
-    motor_peak_torque: float = 3.0
-    motor_speed_limit: float = 4.5
-    displacement_rig: bool = False
-    rig_stiffness: float = 1e5
-    rig_damping: float = 1e3
+    robot: str = choice(
+        "soft", ROBOTS, source="001 §III-B (soft: qbmove VSAs), §IV-A.2 (rigid: Maxon + PID)"
+    )
+    time_step: float = quantity(
+        1e-3,
+        unit="s",
+        low=0.0,
+        high=1e-2,
+        low_open=True,
+        source="ASSUMPTION: 1e-3 s is the tested step of the explicit VSA spring",
+    )
+    preset: float = quantity(
+        0.0,
+        unit="rad",
+        low=0.0,
+        source="001 §IV-A (0 = soft); at most QbMoveParams.max_preset (83.5 N m/rad)",
+    )
+    gripper_mass: float = quantity(
+        GRIPPER_MASS, unit="kg", low=0.0, source="001 §III-A (Pisa/IIT SoftGripper, 590 g)"
+    )
+    sensor_mass: float = quantity(
+        FT_SENSOR_MASS, unit="kg", low=0.0, source="001 §IV-A.2 (ATI mini 45, 91.7 g)"
+    )
+    payload_offset: float = quantity(
+        0.1,
+        unit="m",
+        low=0.0,
+        source="ASSUMPTION: half the tool length (no effect on the statics: the platform only "
+        "translates)",
+    )
+    geometry: SoftDeltaGeometry = part(SoftDeltaGeometry, source="001 §IV-A.2 (equal size)")
+    qbmove: QbMoveParams = part(QbMoveParams, source="001 §III-B eq. 1, Fig. 4d")
+    kp: float = quantity(
+        300.0,
+        unit="N m/rad",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION 'stiff PID': ~3x the qbmove's maximum tangent stiffness (99 N m/rad), "
+        "3 mrad error per N m",
+    )
+    kd: float = quantity(
+        8.0,
+        unit="N m s/rad",
+        low=0.0,
+        source="ASSUMPTION: ~critical for the ~0.06 kg m^2 reflected platform inertia "
+        "(2 sqrt(300 * 0.06) = 8.5)",
+    )
+    motor_rated_torque: float = quantity(
+        1.6,
+        unit="N m",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: ~10 mN m DCX22S (15 W class, 001 §IV-A.2) x 231 x 0.7 (4-stage "
+        "gearhead efficiency); recorded only",
+    )
+    motor_peak_torque: float = quantity(
+        3.0,
+        unit="N m",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: the GPX22HP's ~3 N m intermittent output torque (effort limit)",
+    )
+    motor_speed_limit: float = quantity(
+        4.5,
+        unit="rad/s",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: DCX22S no-load ~10,000 rpm / 231; recorded only",
+    )
 
     def __post_init__(self) -> None:
-        if self.robot not in ROBOTS:
-            raise ValueError(f"SoftDeltaConfig.robot = {self.robot!r}; expected one of {ROBOTS}.")
-        _positive("time_step", self.time_step, "s")
-        if self.time_step > 1e-2:
-            raise ValueError(
-                f"SoftDeltaConfig.time_step = {self.time_step!r} s must be <= 1e-2 s (1e-3 s "
-                "is the tested step of the explicit VSA spring)."
-            )
-        for name in ("gripper_mass", "sensor_mass", "payload_offset", "kd"):
-            _positive(name, getattr(self, name), "SI", allow_zero=True)
-        if not isinstance(self.displacement_rig, bool):
-            raise ValueError(
-                f"SoftDeltaConfig.displacement_rig = {self.displacement_rig!r} must be a bool."
-            )
-        names = ("kp", "motor_rated_torque", "motor_peak_torque", "motor_speed_limit")
-        for name in (*names, "rig_stiffness", "rig_damping"):
-            _positive(name, getattr(self, name), "SI")
+        validate(self)
+
+    @relation
+    def _preset_below_saturation(self) -> str | None:
         pmax = self.qbmove.max_preset
-        if not (isinstance(self.preset, (int, float)) and 0.0 <= self.preset <= pmax):
-            raise ValueError(
-                f"SoftDeltaConfig.preset = {self.preset!r} rad must be in [0, {pmax:.4g}] rad "
-                "(0 = soft, 001 §IV-A; the qbmove saturates its preset at 83.5 N m/rad)."
-            )
+        if self.preset <= pmax:
+            return None
+        return (
+            f"preset = {self.preset!r} rad must be in [0, {pmax:.4g}] rad (0 = soft, 001 §IV-A; "
+            f"the qbmove saturates its preset at {self.qbmove.stiffness_max:g} N m/rad)."
+        )
 
     @property
     def payload_mass(self) -> float:
@@ -452,12 +338,12 @@ class PlatformForce(LeafSystem):
 class SoftDeltaDiagram:
     """The built SoftDelta diagram and named handles.
 
-    Exported inputs: "equilibrium_preset" (soft, 6: (q_eq_i, p_i) [rad] per leg) or
-    "desired_state" (rigid, 6: q_d [rad], v_d [rad/s]); "platform_force" (3) [N] in W.
-    Exported outputs: "joint_state" (6: q [rad], v [rad/s] of the arms), "platform_position"
-    (3) p_BoPo_B [m], "joint_stiffness" (3) [N m/rad] (VSA sigma, or Kp for rigid),
-    "joint_torque" (3) [N m] actuator torque on the arms, "plant_state". With
-    ``displacement_rig``: input "rig_position" (3) [m], output "rig_force" (3) [N].
+    Exported inputs (all named ``softdelta.<name>``): "equilibrium_preset" (soft, 6:
+    (q_eq_i, p_i) [rad] per leg) or "desired_state" (rigid, 6: q_d [rad], v_d [rad/s]);
+    "platform_force" (3) [N] in W. Exported outputs: "joint_state" (6: q [rad], v [rad/s] of the
+    arms), "platform_position" (3) p_BoPo_B [m], "joint_stiffness" (3) [N m/rad] (VSA sigma, or
+    Kp for rigid), "joint_torque" (3) [N m] actuator torque on the arms, "plant_state". A rig
+    adds its own ports under its own name (e.g. "displacement_rig.force").
 
     Attributes:
         diagram, plant, scene_graph: the Diagram, the SAP plant, its SceneGraph.
@@ -482,11 +368,12 @@ class SoftDeltaDiagram:
     visualizer: MeshcatVisualizer | None = None
 
     def port(self, name: str) -> OutputPort:
-        """An exported output port by name."""
+        """An exported output port by its full name, e.g. ``"softdelta.joint_state"``."""
         return self.diagram.GetOutputPort(name)
 
     def command(self, q_eq: np.ndarray | float, preset: float | None = None) -> np.ndarray:
-        """The 6-vector for "equilibrium_preset" (soft) or "desired_state" (rigid, v_d = 0)."""
+        """The 6-vector for "softdelta.equilibrium_preset" (soft) or "softdelta.desired_state"
+        (rigid, v_d = 0)."""
         q = np.broadcast_to(np.asarray(q_eq, dtype=float), (3,))
         if self.config.robot == "rigid":
             return np.concatenate([q, np.zeros(3)])
@@ -603,58 +490,14 @@ def _selector(plant: MultibodyPlant, joints: tuple[Joint, ...], with_v: bool) ->
     return sel
 
 
-def _add_rig(
-    builder: DiagramBuilder,
-    plant: MultibodyPlant,
-    delta: SoftDeltaHandles,
-    desired: object,
-    rigid: bool,
-) -> tuple[dict, OutputPort]:
-    """Inputs "rig_position" (3) and, for "rigid", "desired_state" (6); the "rig_force" output.
-
-    The instance's desired state is (q_d, v_d) over its actuators in index order (arms, then
-    the rig): the rig's q_d = rig_position, v_d = 0; the arms' entries carry the rigid robot's
-    (q_d, v_d) or zeros (soft: those actuators have no PD gains).
-    """
-    indices = plant.GetJointActuatorIndices(delta.model_instance)
-    n = len(indices)
-    slot = {int(plant.get_joint_actuator(i).joint().index()): k for k, i in enumerate(indices)}
-    arm_slots = [slot[int(j.index())] for j in delta.arm_joints]
-    rig_slots = [slot[int(j.index())] for j in delta.platform_joints]
-    n_in = 9 if rigid else 3
-    gain = np.zeros((2 * n, n_in))
-    rig_col = 6 if rigid else 0
-    for k, s_ in enumerate(rig_slots):
-        gain[s_, rig_col + k] = 1.0
-    if rigid:
-        for k, s_ in enumerate(arm_slots):
-            gain[s_, k] = 1.0  # q_d of the arms
-            gain[n + s_, 3 + k] = 1.0  # v_d of the arms
-    mapper = builder.AddNamedSystem("rig_desired_state", MatrixGain(gain))
-    builder.Connect(mapper.get_output_port(), desired)
-    if rigid:
-        mux = builder.AddNamedSystem("rig_mux", Multiplexer([6, 3]))
-        builder.Connect(mux.get_output_port(), mapper.get_input_port())
-        inputs = {"desired_state": mux.get_input_port(0), "rig_position": mux.get_input_port(1)}
-    else:
-        inputs = {"rig_position": mapper.get_input_port()}
-    rows = _actuator_rows(plant, delta.platform_joints)
-    force = builder.AddNamedSystem(
-        "rig_force_selector", MatrixGain(np.eye(plant.num_actuators())[rows])
-    )
-    builder.Connect(plant.get_net_actuation_output_port(), force.get_input_port())
-    return inputs, force.get_output_port()
-
-
 def add_softdelta_actuation(
     plant: MultibodyPlant, delta: SoftDeltaHandles, config: SoftDeltaConfig
 ) -> None:
-    """Before Finalize: the rigid robot's PD gains and effort limits on the arm actuators, and
-    the displacement rig's PD actuators on the platform coordinates (``displacement_rig``).
+    """Before Finalize: the rigid robot's PD gains and effort limits on the arm actuators.
 
-    Drake allows PD and plain actuators in one model instance; the instance's desired state then
-    covers all of them (arms ignored if they have no gains), and the actuation input of a PD
-    actuator is a feedforward.
+    Drake allows PD and plain actuators in one model instance (a rig may add PD actuators on
+    the platform coordinates); the instance's desired state then covers all of them (arms
+    ignored if they have no gains), and the actuation input of a PD actuator is a feedforward.
     """
     if plant.is_finalized():
         raise ValueError("add_softdelta_actuation needs an unfinalized plant.")
@@ -668,23 +511,18 @@ def add_softdelta_actuation(
             actuator = plant.get_joint_actuator(index)
             actuator.set_controller_gains(PdControllerGains(p=config.kp, d=config.kd))
             actuator.set_effort_limit(config.motor_peak_torque)
-    if config.displacement_rig:
-        for joint in delta.platform_joints:
-            rig = plant.AddJointActuator(f"{joint.name()}_rig", joint)
-            rig.set_controller_gains(
-                PdControllerGains(p=config.rig_stiffness, d=config.rig_damping)
-            )
 
 
 @dataclass(frozen=True)
 class SoftDeltaPorts:
-    """Ports of the SoftDelta systems in a builder (see :func:`wire_softdelta`).
+    """Ports of the SoftDelta systems in a builder (see :func:`wire_softdelta`), by their
+    exported names.
 
     Attributes:
-        inputs: name -> InputPort to connect or export ("equilibrium_preset" (soft) or
-            "desired_state" (rigid), "platform_force", "rig_position" with the rig).
-        outputs: name -> OutputPort ("joint_state", "platform_position", "joint_stiffness",
-            "joint_torque", "rig_force" with the rig).
+        inputs: name -> InputPort to connect or export ("softdelta.equilibrium_preset" (soft)
+            or "softdelta.desired_state" (rigid), "softdelta.platform_force").
+        outputs: name -> OutputPort ("softdelta.joint_state", "softdelta.platform_position",
+            "softdelta.joint_stiffness", "softdelta.joint_torque").
         vsa: the QbMoveVSA ("soft") or None.
     """
 
@@ -693,7 +531,7 @@ class SoftDeltaPorts:
     vsa: QbMoveVSA | None
 
 
-def _actuator_rows(plant: MultibodyPlant, joints: tuple[Joint, ...]) -> list[int]:
+def actuator_rows(plant: MultibodyPlant, joints: tuple[Joint, ...]) -> list[int]:
     """Actuation-vector indices of the actuators on ``joints`` (in that order)."""
     by_joint = {}
     for i in plant.GetJointActuatorIndices():
@@ -717,7 +555,7 @@ def wire_softdelta(
     QbMoveVSA). Rigid: PD JointActuators (set by :func:`add_softdelta_actuation`), implicit.
     The plant's actuation input is driven here by a sum of the VSA torque and
     ``actuation_sources`` [(OutputPort, rows)]: other devices' feedforward into their actuator
-    rows (zeros where nobody drives). ``platform_force`` adds the "platform_force" input
+    rows (zeros where nobody drives). ``platform_force`` adds the "softdelta.platform_force" input
     (:class:`PlatformForce`, an abstract output evaluated every step: leave it out where no one
     pushes the platform).
     """
@@ -738,8 +576,8 @@ def wire_softdelta(
             PlatformForce(plant.GetBodyByName("platform", delta.model_instance).index()),
         )
         builder.Connect(force.get_output_port(), plant.get_applied_spatial_force_input_port())
-        inputs["platform_force"] = force.get_input_port()
-    arm_rows = _actuator_rows(plant, delta.arm_joints)
+        inputs["softdelta.platform_force"] = force.get_input_port()
+    arm_rows = actuator_rows(plant, delta.arm_joints)
     sources = list(actuation_sources or [])
     vsa = None
     if config.robot == "soft":
@@ -749,7 +587,7 @@ def wire_softdelta(
         )
         builder.Connect(joint_sel.get_output_port(), vsa.get_joint_state_input_port())
         sources.insert(0, (vsa.get_joint_torque_output_port(), arm_rows))
-        inputs["equilibrium_preset"] = vsa.get_command_input_port()
+        inputs["softdelta.equilibrium_preset"] = vsa.get_command_input_port()
         torque = vsa.get_joint_torque_output_port()
         stiffness = vsa.get_joint_stiffness_output_port()
     else:
@@ -772,28 +610,46 @@ def wire_softdelta(
         pad = builder.AddNamedSystem("actuation", MatrixGain(gain))
         builder.Connect(mux.get_output_port(), pad.get_input_port())
         builder.Connect(pad.get_output_port(), plant.get_actuation_input_port())
-    desired = plant.get_desired_state_input_port(delta.model_instance)
     outputs = {
-        "joint_state": joint_sel.get_output_port(),
-        "platform_position": plat_sel.get_output_port(),
-        "joint_stiffness": stiffness,
-        "joint_torque": torque,
+        "softdelta.joint_state": joint_sel.get_output_port(),
+        "softdelta.platform_position": plat_sel.get_output_port(),
+        "softdelta.joint_stiffness": stiffness,
+        "softdelta.joint_torque": torque,
     }
-    if config.displacement_rig:
-        rig_inputs, rig_force = _add_rig(builder, plant, delta, desired, config.robot == "rigid")
-        inputs.update(rig_inputs)
-        outputs["rig_force"] = rig_force
-    elif config.robot == "rigid":
-        inputs["desired_state"] = desired
+    if config.robot == "rigid":
+        inputs["softdelta.desired_state"] = plant.get_desired_state_input_port(delta.model_instance)
     return SoftDeltaPorts(inputs=inputs, outputs=outputs, vsa=vsa)
 
 
+class SoftDeltaRig(Protocol):
+    """A test rig built into the SoftDelta's diagram by :func:`build_softdelta_diagram`.
+
+    ``add_to_plant`` runs before Finalize, after :func:`add_softdelta_actuation` (e.g. PD
+    actuators on the platform coordinates); ``wire`` runs after :func:`wire_softdelta` and
+    returns the ports to export: the SoftDelta's, updated where the rig takes one over (e.g. the
+    instance's desired state), plus the rig's own under the rig's name.
+    """
+
+    def add_to_plant(self, plant: MultibodyPlant, delta: SoftDeltaHandles) -> None: ...
+
+    def wire(
+        self,
+        builder: DiagramBuilder,
+        plant: MultibodyPlant,
+        delta: SoftDeltaHandles,
+        ports: SoftDeltaPorts,
+    ) -> SoftDeltaPorts: ...
+
+
 def build_softdelta_diagram(
-    config: SoftDeltaConfig | None = None, meshcat: Meshcat | None = None
+    config: SoftDeltaConfig | None = None,
+    meshcat: Meshcat | None = None,
+    rig: SoftDeltaRig | None = None,
 ) -> SoftDeltaDiagram:
     """Build the SoftDelta ("soft") or Rigid Delta ("rigid") diagram (001 §III-B, §IV-A.2):
-    :func:`add_softdelta`, :func:`add_softdelta_actuation`, Finalize, :func:`wire_softdelta`,
-    with every input and output of the ports exported under its name (+ "plant_state")."""
+    :func:`add_softdelta`, :func:`add_softdelta_actuation`, the ``rig``'s actuators, Finalize,
+    :func:`wire_softdelta` and the ``rig``'s systems, with every port exported under its name
+    (+ "softdelta.plant_state")."""
     config = SoftDeltaConfig() if config is None else config
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(
@@ -802,15 +658,19 @@ def build_softdelta_diagram(
     )
     delta = add_softdelta(plant, config)
     add_softdelta_actuation(plant, delta, config)
+    if rig is not None:
+        rig.add_to_plant(plant, delta)
     plant.Finalize()
     ports = wire_softdelta(builder, plant, delta, config)
+    if rig is not None:
+        ports = rig.wire(builder, plant, delta, ports)
     for name, port in ports.inputs.items():
         builder.ExportInput(port, name)
     for name, port in ports.outputs.items():
         builder.ExportOutput(port, name)
-    builder.ExportOutput(plant.get_state_output_port(), "plant_state")
+    builder.ExportOutput(plant.get_state_output_port(), "softdelta.plant_state")
     logs = {
-        name: LogVectorOutput(ports.outputs[name], builder)
+        name: LogVectorOutput(ports.outputs[f"softdelta.{name}"], builder)
         for name in ("joint_state", "platform_position", "joint_torque", "joint_stiffness")
     }
     visualizer = None
@@ -831,7 +691,3 @@ def build_softdelta_diagram(
         stiffness_log=logs["joint_stiffness"],
         visualizer=visualizer,
     )
-
-
-if __name__ == "__main__":
-    print(write_softdelta_urdf())

@@ -4,46 +4,19 @@
 
     u^t = u^{t-1} + K_up e^{t-1} + K_fb e^t                                        (5)
 
-u^{t-1} is the whole command applied in the previous iteration (feedforward + feedback), so the
-next feedforward is u_ff^t = u^{t-1} + K_up e^{t-1} and the feedback K_fb e^t is added on line.
-Here the learned part is passed through a zero-phase low-pass Q (``scipy.signal.filtfilt`` of a
-Butterworth filter, |Q(jw)| = |H(jw)|^2 <= 1, no phase):
-
-    u_ff^t = Q[u^{t-1} + K_up e^{t-1}]                                              (5')
-
-Convergence (SISO, per joint, linear model P(s) = K wn^2 / (s^2 + 2 zeta wn s + wn^2) of
-:class:`workbench.devices.softdelta.joint_step_id.JointModel`; F(s) = Kp + Kd s the feedback,
-L(s) = Lp + Lv s the update; the velocity part of e is s times the position part). With
-e^t = r - P u^t and u^t = u_ff^t + F e^t, e^t = (1 + P F)^-1 (r - P u_ff^t), hence
-
-    u_ff^{t+1} = Q (1 + P F)^-1 (1 - P L) u_ff^t + (terms in r)
-
-and the iteration converges monotonically (in every frequency) iff
+u^{t-1} is the whole command of the previous iteration, so the next feedforward is
+u_ff^t = Q[u^{t-1} + K_up e^{t-1}] (5'), Q a zero-phase Butterworth low-pass
+(``scipy.signal.filtfilt``: |Q| <= 1, no phase), and K_fb e^t is added on line. With the joint
+model P of :class:`workbench.devices.softdelta.joint_step_id.JointModel`, F = Kp + Kd s and
+L = Lp + Lv s, the iteration converges monotonically iff::
 
     rho = sup_w |Q(jw)| |1 - P(jw) L(jw)| / |1 + P(jw) F(jw)| < 1.                  (6)
 
-Choice of K_up (PD-type, "approximate inverse" of P): L = alpha (wn^2 + 2 zeta wn s)/(K wn^2),
-i.e. Lp = alpha / K, Lv = 2 alpha zeta / (K wn). Then 1 - P L = (s^2 + (1 - alpha)(2 zeta wn s +
-wn^2)) / (s^2 + 2 zeta wn s + wn^2): at low frequency |1 - P L| = 1 - alpha < 1; for alpha = 1
-it stays below 1 up to w = wn / sqrt(2 - 4 zeta^2) (zeta < 1/sqrt 2) and tends to 1 from above at
-high w. That is why the Q filter is needed: its cut-off is the largest one for which (6) holds
-with ``rho_max`` (P including the known actuator lag, :func:`design_ilc`). On sampled data the
-lifted (time-domain) condition of D-type ILC is |1 - Lv b h| < 1 with b = K wn^2 the input gain
-and h the sample period (b h is the first Markov parameter of u -> dq), i.e. 0 < Lv < 2 / (b h);
-:func:`design_ilc` reports it (``lifted_factor``).
-
-K_fb by LQR (001 §III-C) on x = (q - q_op, dq), u - u_op: cost integral of x^T Q x + R u^2 with
-Q = diag(1 rad^-2, 0.01 s^2 rad^-2) and R = 10 rad^-2 by default: the input weight is 10 times
-the position weight, so the gains are small (Kp ~ 0.05 rad/rad with the identified model, a tenth
-of the PID's 0.5) and the robot compliance is "substantially unaltered" (001 §III-C); see
-:func:`added_stiffness`.
-
-Added joint stiffness of a feedback gain. The VSA spring torque on the link is
-tau = -T(q - u) with T' = sigma (the loaded tangent stiffness, 001 §III-B eq. 1). With
-u = u_ff + Kp (q^ - q) + ..., du/dq = -Kp, so d tau/dq = -sigma (1 - du/dq) = -sigma (1 + Kp):
-the joint stiffness sigma becomes sigma (1 + Kp), an added sigma Kp [N m/rad]. (Kd adds the
-damping sigma Kd; an integral term makes the DC stiffness unbounded over long times, so the
-proportional part is the stiffness the paper quotes, 001 §V.)
+K_up is the PD "approximate inverse" L = alpha (wn^2 + 2 zeta wn s) / (K wn^2); the Q cut-off is
+the largest that keeps (6) below ``rho_max`` (:func:`design_ilc`). K_fb is an LQR (001 §III-C)
+with small gains, so the compliance stays "substantially unaltered"; a feedback gain adds the
+joint stiffness sigma Kp (:func:`added_stiffness`). Derivations (convergence, the sampled-data
+bound, the added stiffness): ``urdf/softdelta/README.md``, "Joint ILC".
 """
 
 from __future__ import annotations

@@ -2,40 +2,20 @@
 
 001 §III-C: "We consider each joint as decoupled, and we identify the dynamic parameters
 through a step response approach"; the model gives the first ILC feedforward u^0 (001 eq. 5).
-
-Model (per joint, input u = VSA equilibrium command q_eq [rad], output the link angle q [rad])::
+Per joint, input u = VSA equilibrium command q_eq [rad], output the link angle q [rad]::
 
     q'' = wn^2 [K (u - u_op) - (q - q_op)] - 2 zeta wn q'                           (1)
 
-around an operating point (q_op, u_op) in static equilibrium, with the static (gravity) map
+around an operating point (q_op, u_op) in static equilibrium, with the static (gravity) map::
 
     u_ss(q) = q + delta(q),   delta(q) = c0 + c1 (q - q_op) + c2 (q - q_op)^2   [rad]  (2)
 
-delta is the spring deflection that holds the robot against gravity at rest: with a1 = a2 = a
-and p = 0, (k1 + k2) sinh(a delta) = hold torque(q) (001 §III-B eq. 1), about 0.7 rad on this
-robot, so the soft SoftDelta hangs far below its command. delta is not monotone in q (the hold
-torque peaks mid-stroke: 0.80, 1.17, 1.07 N m at q = -0.24, 0.3, 0.785 rad), hence the quadratic.
-Consistency of (1) and (2): at rest dq/du = 1 / (1 + c1) = K, checked by the test suite (the two
-are fitted independently).
-
-Experiment (one simulation of the full coupled plant, all three legs commanded together: the
-001 §IV-A reference is the same for every joint, so the identified model is the symmetric mode
-the task excites; the decoupling is the paper's approximation):
-
-1. start at rest, unloaded, at q = ``LIFTED_Q`` with u = q; it sags to q_1: delta_1 = u - q_1;
-2. static holds at the lifted, grasp and mid-stroke poses, each commanded u = q_target + the
-   latest delta estimate and settled for ``settle`` seconds; each hold gives (u_j, q_j);
-3. c0, c1, c2 by least squares of delta_j = u_j - q_j on (q_j - q_op) over the holds (eq. 2;
-   with the three holds the quadratic interpolates them);
-4. a step Delta u at the mid-stroke hold (the operating point), q(t) sampled every plant step
-   for ``record`` seconds; (wn, zeta, K) minimise sum_k (q_k - q_op - y(t_k))^2 with y the
-   exact step response of (1) (scipy least_squares, bounded, started from the log-decrement /
-   rise-time estimate below). The qbmove motor lag (50 ms) is not in (1): it is absorbed by the
-   fit (a slightly lower wn), and the residual RMS is reported.
-
-Start values: K0 = (q_end - q_op) / Delta u; wn0 from the 63 % rise time t63 of a critically
-damped response (t63 ~ 2.15 / wn); zeta0 = 1 (log decrement if the record overshoots:
-zeta = L / sqrt(4 pi^2 + L^2), L = ln(overshoot ratio)).
+delta, the spring deflection that holds the robot against gravity at rest (~0.7 rad here), is
+not monotone in q, hence the quadratic; at rest dq/du = 1 / (1 + c1) = K (tested). One
+simulation of the coupled plant, the three legs commanded together: static holds at the lifted,
+grasp and mid-stroke poses give c0, c1, c2 (eq. 2), then a step Delta u at the mid-stroke hold
+gives (wn, zeta, K) by least squares on the exact step response of (1). Procedure and start
+values: ``urdf/softdelta/README.md``, "Joint step identification".
 """
 
 from __future__ import annotations
@@ -225,15 +205,15 @@ def step(
     d = build_softdelta_diagram(config)
     ctx = d.diagram.CreateDefaultContext()
     d.set_initial_state(ctx, LIFTED_Q)
-    cmd = d.diagram.GetInputPort("equilibrium_preset")
-    d.diagram.GetInputPort("platform_force").FixValue(ctx, np.zeros(3))
+    cmd = d.diagram.GetInputPort("softdelta.equilibrium_preset")
+    d.diagram.GetInputPort("softdelta.platform_force").FixValue(ctx, np.zeros(3))
     sim = Simulator(d.diagram, ctx)
     sim.Initialize()
 
     def hold(u: float) -> float:
         cmd.FixValue(ctx, d.command(u))
         sim.AdvanceTo(ctx.get_time() + settle)
-        return float(d.port("joint_state").Eval(ctx)[0])
+        return float(d.port("softdelta.joint_state").Eval(ctx)[0])
 
     q_mid = 0.5 * (LIFTED_Q + GRASP_Q)
     delta = LIFTED_Q - hold(LIFTED_Q)  # sag from the unloaded start

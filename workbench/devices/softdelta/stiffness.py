@@ -1,41 +1,21 @@
 """SoftDelta Cartesian stiffness (001 §III-B eqs. 1-4), force estimate (001 §IV-B eqs. 7, 10) and
 the inverse design of the VSA presets as a MathematicalProgram.
 
-Frames and units: B is the base frame of :mod:`workbench.devices.softdelta.params.delta` (z up, the
-platform
-hangs at p_z < 0); x = p_BoPo_B [m]; q [rad] the actuated joint angles; J = dp/dq [m/rad] from
-:mod:`workbench.devices.softdelta.kinematics` (not dw_e/dq as printed in 001 eq. 4).
+Frames and units: B is the base frame of :mod:`workbench.devices.softdelta.params.delta` (z up,
+the platform hangs at p_z < 0); x = p_BoPo_B [m]; q [rad] the actuated joint angles;
+J = dp/dq [m/rad] from :mod:`workbench.devices.softdelta.kinematics` (not dw_e/dq as printed in
+001 eq. 4). ``tau`` [N m] is the torque of the VSA springs ON the links
+(:func:`~workbench.devices.softdelta.params.qbmove.spring_torque`), sigma_i = -d tau_i / d q_i;
+``f_ext`` [N] is the external force ON the platform, so tau = -J^T f_ext (virtual work, massless
+links) and w_e = J^-T tau = -f_ext (001 eq. 4). With K_J = diag(sigma) (001 eq. 3)::
 
-Sign conventions (derived here, tested in ``tests/softdelta/test_delta_stiffness.py``):
+    K_C = -d w_e / d x = J^-T K_J J^-1 - (d J^-T / d x) tau                     (001 eq. 4)
 
-* ``tau`` [N m]: torque of the VSA springs ON the links, as returned by
-  :func:`workbench.devices.softdelta.params.qbmove.spring_torque`; sigma_i = -d tau_i / d q_i > 0
-  (001 eq. 1).
-* ``f_ext`` [N]: external force applied ON the platform (payload weight, contact). Virtual work
-  with massless links: tau^T dq + f_ext^T dp = 0 for all dq, so tau = -J^T f_ext.
-* ``w_e`` = J^-T tau = -f_ext [N]: the force the platform exerts on its environment (001 eq. 4).
-* K_C = -d w_e / d x = +d f_ext / d x [N/m] (001 eq. 4): positive definite for a stable platform;
-  holding the platform displaced by dx needs the extra external force K_C dx (001 eq. 7).
-
-Derivation of 001 eq. 4 with tau = tau(q(x)), d tau/dx = -K_J J^-1 (K_J = diag(sigma), eq. 3):
-
-    K_C = J^-T K_J J^-1 - (d J^-T / d x) tau                                    (001 eq. 4)
-    (d J^-T / d x_k) tau = sum_j (d J^-T / d q_j) tau (J^-1)_jk,
-    d J^-T / d q_j = -J^-T (d J / d q_j)^T J^-T,
-
-so the geometric term is K_G = J^-T M J^-1 with M_ij = sum_l w_l d J_li / d q_j =
-sum_l w_l d^2 p_l / d q_i d q_j: a contracted Hessian, hence symmetric. For a translating
-platform K_C is therefore symmetric under load too (asymmetry only from round-off). dJ/dq is
-analytic: differentiating the loop closure A J = diag(b) of the kinematics module gives
-A dJ/dq_j = d diag(b)/dq_j - (dA/dq_j) J.
-Contracted with w_e this gives M in closed form (A^-T w_e = B^-1 tau), which the scalar
-single-configuration kernel behind :func:`cartesian_stiffness` uses; :func:`stiffness_map`
-keeps the batched dJ/dq form (the two agree to round-off, tested).
-
-Design: for a fixed pose and payload, q (IK) and tau = -J^T m g are fixed, so K_C is affine in
-sigma: K_C = K_G + sum_i sigma_i c_i c_i^T (c_i = row i of J^-1). Matching a target stiffness is a
-convex QP in sigma (bounding-box constraints), eigenvalue bounds are LMIs (a convex SDP); the
-presets follow from sigma by the monotone map preset -> sigma of the loaded VSA.
+K_C = +d f_ext / d x [N/m] is positive definite for a stable platform; holding the platform
+displaced by dx needs the extra external force K_C dx (001 eq. 7). Its geometric term is a
+contracted Hessian (symmetric), and K_C is affine in sigma, so the preset design is a QP or an
+SDP. Derivation, the closed-form kernel and the design: ``urdf/softdelta/README.md``, "Cartesian
+stiffness". Signs are tested in ``tests/softdelta/test_delta_stiffness.py``.
 """
 
 from __future__ import annotations

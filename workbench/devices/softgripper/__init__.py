@@ -26,7 +26,7 @@ def build(params: SoftGripperParams | None = None, *, meshcat=None) -> BuiltDevi
 
     def prepare(context) -> None:
         command = np.array([DEMO_WIND, 0.0])
-        gripper.diagram.GetInputPort("spool_command").FixValue(context, command)
+        gripper.diagram.GetInputPort("softgripper.spool_command").FixValue(context, command)
 
     return BuiltDevice(gripper.diagram, gripper.plant, prepare, gripper)
 

@@ -12,7 +12,7 @@ closing command (pre-closure, then the motor's no-load speed toward a winding be
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatVisualizer, SceneGraph
@@ -24,6 +24,7 @@ from pydrake.systems.primitives import MatrixGain
 from pydrake.trajectories import PiecewisePolynomial
 
 from workbench.core.models import make_parser
+from workbench.core.quantity import part, quantity, validate
 from workbench.devices.softgripper.model import joint_names, softgripper_urdf
 from workbench.devices.softgripper.params import SoftGripperParams
 
@@ -185,22 +186,30 @@ class SoftGripperConfig:
             below it, 0.133 m long with the housing).
     """
 
-    params: SoftGripperParams = field(default_factory=SoftGripperParams)
-    time_step: float = 1e-3
-    mount_height: float = 0.3
+    params: SoftGripperParams = part(SoftGripperParams, source="001 §III-A")
+    time_step: float = quantity(
+        1e-3,
+        unit="s",
+        low=0.0,
+        high=1e-2,
+        low_open=True,
+        source="ASSUMPTION: the SAP step of the SoftHandler cell",
+    )
+    mount_height: float = quantity(
+        0.3,
+        unit="m",
+        source="ASSUMPTION: the fingers (0.133 m with the housing) hang clear of the ground",
+    )
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.time_step, (int, float)) and 0.0 < self.time_step <= 1e-2):
-            raise ValueError(f"SoftGripperConfig.time_step = {self.time_step!r} s: (0, 1e-2].")
-        if not (isinstance(self.mount_height, (int, float)) and math.isfinite(self.mount_height)):
-            raise ValueError(f"SoftGripperConfig.mount_height = {self.mount_height!r} m.")
+        validate(self)
 
 
 @dataclass
 class SoftGripperDiagram:
-    """The gripper alone: exported input "spool_command" (2: s_d [m], ds_d [m/s]); outputs
-    "plant_state", "joint_angles" (3 n) [rad], "tension" (1) [N] (spool motor effort),
-    "spool_position" (1) [m].
+    """The gripper alone: exported input "softgripper.spool_command" (2: s_d [m], ds_d [m/s]);
+    outputs "softgripper.plant_state", "softgripper.joint_angles" (3 n) [rad],
+    "softgripper.tension" (1) [N] (spool motor effort), "softgripper.spool_position" (1) [m].
 
     Attributes: diagram, plant, scene_graph, gripper (SoftGripperHandles), config, visualizer.
     """
@@ -213,7 +222,7 @@ class SoftGripperDiagram:
     visualizer: MeshcatVisualizer | None = None
 
     def port(self, name: str) -> OutputPort:
-        """An exported output port by name."""
+        """An exported output port by its full name, e.g. ``"softgripper.tension"``."""
         return self.diagram.GetOutputPort(name)
 
 
@@ -245,7 +254,7 @@ def build_softgripper_diagram(
     if add_extra is not None:
         add_extra(plant)
     plant.Finalize()
-    builder.ExportInput(connect_spool_command(builder, plant, gripper), "spool_command")
+    builder.ExportInput(connect_spool_command(builder, plant, gripper), "softgripper.spool_command")
     nq, nv = plant.num_positions(), plant.num_velocities()
     state = plant.get_state_output_port()
     angles = builder.AddNamedSystem(
@@ -261,10 +270,10 @@ def build_softgripper_diagram(
         MatrixGain(_selector([int(gripper.spool_actuator.input_start())], plant.num_actuators())),
     )
     builder.Connect(plant.get_net_actuation_output_port(), tension.get_input_port())
-    builder.ExportOutput(state, "plant_state")
-    builder.ExportOutput(angles.get_output_port(), "joint_angles")
-    builder.ExportOutput(tension.get_output_port(), "tension")
-    builder.ExportOutput(spool.get_output_port(), "spool_position")
+    builder.ExportOutput(state, "softgripper.plant_state")
+    builder.ExportOutput(angles.get_output_port(), "softgripper.joint_angles")
+    builder.ExportOutput(tension.get_output_port(), "softgripper.tension")
+    builder.ExportOutput(spool.get_output_port(), "softgripper.spool_position")
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)

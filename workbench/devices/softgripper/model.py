@@ -4,23 +4,15 @@ The URDF is generated from :class:`~workbench.devices.softgripper.params.SoftGri
 (``python -m workbench.devices.softgripper.model`` rewrites it) and committed;
 ``tests/softgripper/test_softgripper.py`` checks the committed file equals :func:`softgripper_urdf`.
 
-Links and frames (monogram notation, see :mod:`workbench.devices.softgripper.params`):
-
-* ``palm`` (frame G): housing from z = 0 (mount face) down to z = -h (palm face), palm disc and the
-  four proximal phalanges, which are rigid on the palm. Finger i's base point is
-  b_i = (r_b cos phi_i, r_b sin phi_i, -h); the straight finger points along
-  d_i = (sin(lean) u_i, -cos(lean)), u_i = (cos phi_i, sin phi_i, 0).
-* ``finger{i}_phalanx{k}`` (k = 2, 3, 4): frame origin on the rolling joint axis, the phalanx
-  along its -z, x radially outward-up; ``finger{i}_joint{k-1}`` revolute about +y, q > 0 curls
-  the finger inward (R_y(q) turns -z toward -x), q = 0 straight (open), limits
-  [joint_open_limit, joint_close_limit]. Each joint carries a PD actuator ``..._spring`` with gains
-  (joint_stiffness, joint_damping): the elastic return to 0 (implicit under SAP; its desired
-  state must be connected, :func:`workbench.devices.softgripper.diagram.add_softgripper` does).
-* ``spool``: the tendon's wound length s [m] on a prismatic joint ``tendon_spool`` (axis z of G),
-  PD actuator ``spool_motor`` (the board's position loop, effort limit = max tension,
-  rotor inertia reflected by the gear ratio N / r_p [rad/m]).
-* ``drake:tendon_constraint`` ``tendon``: l = s - r sum_j q_j <= 0 (taut at equality), stiffness
-  and damping of the tendon: one tension T, torque r T on every joint (001 §III-A differential).
+Links and frames (monogram notation, see :mod:`workbench.devices.softgripper.params`): ``palm``
+(frame G: the housing from z = 0, the mount face, down to z = -h, the palm disc and the four
+proximal phalanges, rigid on the palm); ``finger{i}_phalanx{k}`` (k = 2, 3, 4) on revolute
+``finger{i}_joint{k-1}`` about +y (q > 0 curls the finger inward, 0 is straight), each with a PD
+actuator ``..._spring`` (joint_stiffness, joint_damping): the elastic return to 0, implicit under
+SAP; ``spool``, the tendon's wound length s [m] on the prismatic ``tendon_spool`` with the PD
+actuator ``spool_motor`` (the board's position loop); the ``drake:tendon_constraint``
+``tendon``, l = s - r sum_j q_j <= 0: one tension T, torque r T on every joint (001 §III-A
+differential). Frames, points and numbers: ``urdf/softgripper/README.md``.
 """
 
 from __future__ import annotations

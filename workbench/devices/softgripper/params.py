@@ -10,15 +10,10 @@ Everything else below is an ASSUMPTION, documented per field and in ``urdf/softg
 Frames (monogram notation): G is the gripper mount frame, origin at the centre of the top face of
 the housing (where the F/T sensor bolts on), z up along the palm axis, x toward finger 0. Finger i
 lies at azimuth i pi/2 about z (fingers 0/2 along x, 1/3 along y: "aligned with the grid lines",
-001 §IV-A.1).
-
-The model (``workbench.devices.softgripper.model``): the proximal phalanx is rigid on the palm (the
-three rolling joints join phalanges 1-2, 2-3, 3-4); each rolling joint is a revolute joint
-(ASSUMPTION: the rolling contact's moving axis, a ~1 mm shift, is ignored) with an elastic return
-(an implicit PD "spring" to the open angle 0); the tendon is a ``drake:tendon_constraint`` on the
-wound length of the spool and the 12 joint angles: l = s - r sum_j q_j <= 0 (taut when equal), so
-one tension T loads every joint with r T: a finger that touches stops while the others keep
-closing (the differential of 001 §III-A).
+001 §IV-A.1). The model (:mod:`workbench.devices.softgripper.model`): rigid proximal phalanges,
+revolute rolling joints (ASSUMPTION: the ~1 mm shift of the rolling axis is ignored) with elastic
+returns, one tendon constraint l = s - r sum_j q_j <= 0, so a finger that touches stops while
+the others keep closing (the differential of 001 §III-A).
 """
 
 from __future__ import annotations
@@ -26,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 __all__ = ["SoftGripperParams"]
 
@@ -191,12 +186,15 @@ class SoftGripperParams:
 
     def __post_init__(self) -> None:
         validate(self)
-        if self.finger_mass * self.finger_count >= self.total_mass:
-            raise ValueError(
-                f"SoftGripperParams: finger_count x finger_mass = "
-                f"{self.finger_count * self.finger_mass:g} kg must be below total_mass = "
-                f"{self.total_mass:g} kg (the housing takes the rest)."
-            )
+
+    @relation
+    def _housing_has_mass(self) -> str | None:
+        if self.finger_mass * self.finger_count < self.total_mass:
+            return None
+        return (
+            f"finger_count x finger_mass = {self.finger_count * self.finger_mass:g} kg must be "
+            f"below total_mass = {self.total_mass:g} kg (the housing takes the rest)."
+        )
 
     @property
     def phalanges(self) -> tuple[float, float, float, float]:

@@ -1,9 +1,11 @@
 """SoftHandler (001): the SoftDelta carrying the SoftGripper over a plate, one sphere per cell.
 
 Public API: :mod:`.diagram` (``add_softhandler``, ``build_softhandler_diagram``,
-``SoftHandlerConfig``), the grid benchmark (:mod:`.rigs.grid`, :mod:`.grid_metrics`) and the
-crate scenario (:mod:`.crate_diagram`, :mod:`.rigs.crate_run`). It may import the SoftDelta and
-the SoftGripper, the two devices it carries.
+``SoftHandlerConfig``), the grid benchmark (:mod:`.rigs.grid`, :mod:`.grid_metrics`), the crate
+scenario (:mod:`.crate_diagram`, :mod:`.rigs.crate_run`) and the analyses' figures
+(:mod:`.figures`). It may import the SoftDelta and the SoftGripper, the two devices it carries;
+their ports keep their names (``softdelta.*``, ``softgripper.*``), the cell's are
+``softhandler.*``. Narratives: ``urdf/softdelta/README.md``, "SoftHandler".
 """
 
 from __future__ import annotations
@@ -16,8 +18,11 @@ def build(params: GridCell | None = None, *, meshcat=None) -> BuiltDevice:
     """The soft cell at the centre offset, lifted, gripper open, the big heavy sphere below."""
     import numpy as np
 
-    from workbench.devices.softdelta.params.delta import LIFTED_Q
-    from workbench.devices.softhandler.diagram import SoftHandlerConfig, build_softhandler_diagram
+    from workbench.devices.softhandler.diagram import (
+        LIFTED_Q,
+        SoftHandlerConfig,
+        build_softhandler_diagram,
+    )
 
     config = SoftHandlerConfig() if params is None else SoftHandlerConfig(cell=params)
     handler = build_softhandler_diagram(config, meshcat=meshcat)
@@ -25,8 +30,8 @@ def build(params: GridCell | None = None, *, meshcat=None) -> BuiltDevice:
 
     def prepare(context) -> None:
         handler.delta.set_initial_state(context, LIFTED_Q)
-        handler.diagram.GetInputPort("equilibrium_preset").FixValue(context, command)
-        handler.diagram.GetInputPort("spool_command").FixValue(context, np.zeros(2))
+        handler.diagram.GetInputPort("softdelta.equilibrium_preset").FixValue(context, command)
+        handler.diagram.GetInputPort("softgripper.spool_command").FixValue(context, np.zeros(2))
 
     return BuiltDevice(handler.diagram, handler.plant, prepare, handler)
 

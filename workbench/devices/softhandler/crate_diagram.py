@@ -1,53 +1,22 @@
 """SoftHandler crate cell of 001 §V (Experiment 1): the soft SoftHandler over a pick and a place
 crate, apples as free spheres.
 
-Assembly (world W: z up, origin at the centre of the frame bottom, 001 §III):
+Assembly (world W: z up, origin at the centre of the frame bottom, 001 §III): the soft
+SoftHandler of :mod:`workbench.devices.softhandler.diagram` (preset 0, the stiffness minimum,
+001 §V.1); two 600 x 400 x 100 mm crates (001 §V.1) placed as in
+:class:`~workbench.devices.softhandler.params.crate.CrateGeometry`, boxes welded to the world; a
+stand under both crates; the frame bottom z = 0 (3 x 3 m) that catches what falls off; the
+apples, free solid spheres logged as "softhandler.apple_positions" (3 n) [m] in W. Contact:
+point contact (SAP) with the grid benchmark's stiffness and dissipation, friction (ASSUMPTION)
+APPLE_FRICTION and CRATE_FRICTION, each apple's angular velocity damped (APPLE_ROLLING_DAMPING).
 
-* the soft SoftHandler of :mod:`workbench.devices.softhandler.diagram` (SoftDelta at preset 0, the
-  stiffness minimum "to preserve the integrity of these fragile objects", 001 §V.1; F/T sensor;
-  SoftGripper);
-* two 600 x 400 x 100 mm crates (001 §V.1) placed as in
-  :class:`workbench.devices.softhandler.params.crate.
-  CrateGeometry` (pick crate at (0, -0.2) m, place crate at (0, +0.2) m): floor and four walls,
-  boxes welded to the world;
-* a stand under both crates (see *Reachability*), and the frame bottom z = 0 (3 x 3 m) that
-  catches what falls off;
-* the apples: free solid spheres (diameter, mass of each
-  :class:`~workbench.devices.softhandler.rigs.crate_scene.
-  Apple`), logged together as "apple_positions" (3 n) [m] in W.
-
-Contact: point contact (SAP), stiffness and dissipation of the grid benchmark
-(:class:`workbench.devices.softhandler.params.cell.GridCell`: 2e4 N/m, 10 s/m). Friction
-(ASSUMPTION, the
-values of the grid benchmark): apple skin 0.6 (the grid's sphere), crate and stand plastic 0.4
-(the grid's plate); Drake combines two surfaces as 2 mu1 mu2 / (mu1 + mu2) (0.48 apple-crate).
-Each apple's free joint damps its angular velocity (APPLE_ROLLING_DAMPING, ASSUMPTION: the rolling
-resistance of a real, non-spherical apple).
-
-Reachability (the finding behind the stand). The delta's platform workspace narrows as it goes
-down: with the default base height 0.95 m (workbench.devices.softdelta.params.delta) the deepest
-platform
-height p_z (in B) at which the inverse kinematics closes with a serial conditioning
-kappa_B <= REACH_KAPPA everywhere on the workspace disc of radius
-``CrateGeometry.workspace_radius`` = 0.3 m is p_z = -0.696 m (:func:`grasp_platform_height`).
-At the grid-benchmark grasp pose p_z = -0.727 m (q_i = -0.2443 rad, 001 §IV-A.3) only a disc of
-radius ~0.26 m is reachable; on the axis the platform could go down to ~-0.795 m. The pre-closed
-fingertips hang 0.168 m under the platform, so over the whole disc they reach down to
-z_W = 0.085 m only, while a crate on the frame bottom has its inner floor, and the apples'
-bottoms, at z_W = 0.005 m: the crates sit too low by 80 mm. ASSUMPTION: the crates stand on a
-stand (a table) of height :func:`crate_lift` = 0.076 m, which puts the inner floor
-``GridCell.fingertip_clearance`` (4 mm) below the pre-closed fingertips at that deepest pose,
-the relation of the grid benchmark (fingertips "nearly touching the plate", 001 §IV-A.3) over
-the whole reachable disc. The paper gives neither the crate nor the robot heights (001 §V.1:
-"two crates are placed under the SoftHandler"). Beyond the disc (the far corners of the crates,
-up to 0.44 m from the axis) the grasp pose is out of reach.
-
-Crate frame C: W translated up by the stand height (its origin on the frame bottom under the
-stand top). :mod:`workbench.devices.softhandler.params.crate`,
-:mod:`workbench.devices.softhandler.rigs.crate_scene` and
-:mod:`workbench.devices.softhandler.rigs.crate_perception` describe the crates with their bottom at
-z = 0, i.e. in C;
-:func:`build_crate_cell` takes the apples in C and places them at p_W = p_C + (0, 0, lift).
+Reachability: the platform reaches the whole workspace disc with kappa_B <= REACH_KAPPA only
+down to p_z = -0.696 m in B (:func:`grasp_platform_height`), where the pre-closed fingertips
+hang 80 mm above a crate floor on the frame bottom; the crates therefore stand on a stand of
+height :func:`crate_lift` (ASSUMPTION; the finding in ``urdf/softdelta/README.md``, "Crate cell
+and its reachability"). Crate frame C is W translated up by the stand height: the crate, scene
+and perception modules work in C, and :func:`build_crate_cell` places the apples at
+p_W = p_C + (0, 0, lift).
 """
 
 from __future__ import annotations
@@ -201,9 +170,10 @@ def crate_lift(
 class CrateCell:
     """The built crate cell (see the module docstring for frames).
 
-    Exported inputs: "equilibrium_preset" (6: (q_eq_i, p_i) [rad]), "spool_command"
-    (2: s_d [m], ds_d [m/s]). Exported outputs: the SoftHandler's ("joint_state",
-    "platform_position", "ft_force", ...), "plant_state", "apple_positions" (3 n) [m] in W.
+    Exported inputs: "softdelta.equilibrium_preset" (6: (q_eq_i, p_i) [rad]),
+    "softgripper.spool_command" (2: s_d [m], ds_d [m/s]). Exported outputs: the SoftHandler's
+    ("softdelta.joint_state", "softdelta.platform_position", "softhandler.ft_force", ...),
+    "softhandler.plant_state", "softhandler.apple_positions" (3 n) [m] in W.
 
     Attributes:
         diagram, plant, scene_graph: the Diagram, plant and SceneGraph.
@@ -213,7 +183,7 @@ class CrateCell:
         geometry: CrateGeometry (in C).
         config: SoftHandlerConfig (soft). lift: [m] stand height (p_W = p_C + (0, 0, lift)).
         grasp_platform_z: [m] deepest planned platform height p_z in B (module docstring).
-        apple_log: VectorLogSink of "apple_positions" (every APPLE_LOG_PERIOD).
+        apple_log: VectorLogSink of "softhandler.apple_positions" (every APPLE_LOG_PERIOD).
     """
 
     diagram: Diagram
@@ -374,7 +344,7 @@ def build_crate_cell(
     for name, port in ports.outputs.items():
         builder.ExportOutput(port, name)
     state = plant.get_state_output_port()
-    builder.ExportOutput(state, "plant_state")
+    builder.ExportOutput(state, "softhandler.plant_state")
     nq, nv = plant.num_positions(), plant.num_velocities()
     sel = np.zeros((3 * len(bodies), nq + nv))
     for i, joint in enumerate(joints):
@@ -382,7 +352,7 @@ def build_crate_cell(
         sel[3 * i : 3 * i + 3, start + 4 : start + 7] = np.eye(3)  # q = (quaternion, p_WB)
     pos = builder.AddNamedSystem("apple_positions", MatrixGain(sel))
     builder.Connect(state, pos.get_input_port())
-    builder.ExportOutput(pos.get_output_port(), "apple_positions")
+    builder.ExportOutput(pos.get_output_port(), "softhandler.apple_positions")
     apple_log = LogVectorOutput(pos.get_output_port(), builder, publish_period=APPLE_LOG_PERIOD)
     _, view = delta_view(builder, (plant, scene_graph), handles, delta_config, ports)
     visualizer = None

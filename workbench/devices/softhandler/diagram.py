@@ -4,8 +4,7 @@ cell: plate, pinned stand and one free sphere (001 §III, §IV-A).
 Assembly (world W: z up, origin at the centre of the frame bottom, 001 §III):
 
 * the delta of :mod:`workbench.devices.softdelta.diagram` (no point payload: the sensor and gripper
-  are
-  real bodies), soft (qbmove VSAs, preset 0 = soft, 001 §IV-A) or rigid (Maxon + PD);
+  are real bodies), soft (qbmove VSAs, preset 0 = soft, 001 §IV-A) or rigid (Maxon + PD);
 * ``ft_sensor``: ATI mini 45 (91.7 g, 001 §IV-A.2; 45 mm x 15.7 mm datasheet size) welded under
   the platform disc; the gripper's mount frame G welded under the sensor. The sensor reading is
   the reaction force of that weld (:class:`workbench.physics.ft_sensor.ForceTorqueSensor`);
@@ -19,7 +18,7 @@ The sphere's offset changes the geometry, so a diagram is built per trial (tens 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from pydrake.geometry import (
@@ -43,8 +42,10 @@ from pydrake.multibody.tree import RigidBody, SpatialInertia, UnitInertia
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain, VectorLogSink
 
+from workbench.core.quantity import choice, flag, part, quantity, relation, validate, vector
 from workbench.devices.softdelta import kinematics as kin
 from workbench.devices.softdelta.diagram import (
+    ROBOTS,
     SoftDeltaConfig,
     SoftDeltaDiagram,
     SoftDeltaHandles,
@@ -52,7 +53,7 @@ from workbench.devices.softdelta.diagram import (
     add_softdelta_actuation,
     wire_softdelta,
 )
-from workbench.devices.softdelta.params.delta import FT_SENSOR_MASS, GRASP_Q
+from workbench.devices.softdelta.params.delta import FT_SENSOR_MASS, GRASP_Q, LIFTED_Q
 from workbench.devices.softgripper.diagram import (
     SoftGripperHandles,
     add_softgripper,
@@ -60,10 +61,12 @@ from workbench.devices.softgripper.diagram import (
 )
 from workbench.devices.softgripper.model import lowest_point
 from workbench.devices.softgripper.params import SoftGripperParams
-from workbench.devices.softhandler.params.cell import GridCell, SphereSpec, sphere
+from workbench.devices.softhandler.params.cell import SPHERES, GridCell, SphereSpec, sphere
 from workbench.physics.ft_sensor import ForceTorqueSensor
 
 __all__ = [
+    "GRASP_Q",
+    "LIFTED_Q",
     "SENSOR_HEIGHT",
     "SENSOR_RADIUS",
     "SoftHandlerConfig",
@@ -78,6 +81,8 @@ __all__ = [
     "wire_softhandler",
 ]
 
+# GRASP_Q, LIFTED_Q: the SoftDelta's grasp and lifted poses [rad] (001 §IV-A.3), the cell's two
+# stops, re-exported so the package's registry entry needs no import of another device.
 #: [m] ATI mini 45: 45 mm diameter, 15.7 mm thick (datasheet; mass 91.7 g from 001 §IV-A.2).
 SENSOR_RADIUS = 0.0225
 SENSOR_HEIGHT = 0.0157
@@ -108,35 +113,43 @@ class SoftHandlerConfig:
     Attributes:
         robot: "soft" or "rigid" (001 §IV-A.2).
         sphere: name of the sphere (:data:`workbench.devices.softhandler.params.cell.SPHERES`).
-        offset: [m] (dx, dy) of the sphere from the end-effector axis, in W.
+        offset: [m] (dx, dy) of the sphere from the end-effector axis, in W, inside the grid.
         time_step: [s] SAP step of the plant (and of the VSA update).
         gripper: SoftGripperParams. cell: GridCell. geometry etc.: in ``delta``.
         delta: SoftDeltaConfig template (robot and masses are set from here).
         with_object: False builds the cell without sphere and stand (ILC learning, viewing).
     """
 
-    robot: str = "soft"
-    sphere: str = "big-heavy"
-    offset: tuple[float, float] = (0.0, 0.0)
-    time_step: float = 1e-3
-    gripper: SoftGripperParams = field(default_factory=SoftGripperParams)
-    cell: GridCell = field(default_factory=GridCell)
-    delta: SoftDeltaConfig = field(default_factory=SoftDeltaConfig)
-    with_object: bool = True
+    robot: str = choice("soft", ROBOTS, source="001 §IV-A.2 (SoftDelta vs Rigid Delta)")
+    sphere: str = choice("big-heavy", tuple(SPHERES), source="001 §IV-A (six spheres)")
+    offset: tuple[float, float] = vector(
+        (0.0, 0.0), unit="m", length=2, source="001 §IV-A.1 (a node of the 9 x 9 grid)"
+    )
+    time_step: float = quantity(
+        1e-3,
+        unit="s",
+        low=0.0,
+        high=1e-2,
+        low_open=True,
+        source="ASSUMPTION: 1e-3 s is the tested step of the explicit VSA spring",
+    )
+    gripper: SoftGripperParams = part(SoftGripperParams, source="001 §III-A")
+    cell: GridCell = part(GridCell, source="001 §IV-A")
+    delta: SoftDeltaConfig = part(SoftDeltaConfig, source="001 §III-B, §IV-A.2")
+    with_object: bool = flag(True, source="the benchmark trial grasps its sphere, 001 §IV-A.3")
 
     def __post_init__(self) -> None:
-        if self.robot not in ("soft", "rigid"):
-            raise ValueError(
-                f"SoftHandlerConfig.robot = {self.robot!r}; expected 'soft' or 'rigid'."
-            )
-        sphere(self.sphere)  # raises on an unknown name
-        off = np.asarray(self.offset, dtype=float)
+        validate(self)
+
+    @relation
+    def _offset_inside_the_grid(self) -> str | None:
         limit = self.cell.max_offset + 1e-9
-        if off.shape != (2,) or not np.all(np.isfinite(off)) or np.any(np.abs(off) > limit):
-            raise ValueError(
-                f"SoftHandlerConfig.offset = {self.offset!r} m must be (dx, dy) inside the grid, "
-                f"|dx|, |dy| <= {self.cell.max_offset:g} m (001 §IV-A.1)."
-            )
+        if all(abs(float(v)) <= limit for v in self.offset):
+            return None
+        return (
+            f"offset = {self.offset!r} m must be (dx, dy) inside the grid, |dx|, |dy| <= "
+            f"{self.cell.max_offset:g} m (001 §IV-A.1)."
+        )
 
     @property
     def sphere_spec(self) -> SphereSpec:
@@ -154,7 +167,6 @@ class SoftHandlerConfig:
             gripper_mass=0.0,
             sensor_mass=0.0,
             time_step=self.time_step,
-            displacement_rig=False,
         )
 
 
@@ -162,10 +174,11 @@ class SoftHandlerConfig:
 class SoftHandlerDiagram:
     """The built cell.
 
-    Exported inputs: "equilibrium_preset" (soft) or "desired_state" (rigid),
-    "spool_command" (2: s_d [m], ds_d [m/s]). Exported outputs: those of the SoftDelta,
-    "plant_state", "ft_force" / "ft_torque" (3 each, on the gripper at G, in G = W axes),
-    "sphere_position" (3) [m] in W.
+    Exported inputs: "softdelta.equilibrium_preset" (soft) or "softdelta.desired_state" (rigid),
+    "softgripper.spool_command" (2: s_d [m], ds_d [m/s]). Exported outputs: those of the
+    SoftDelta ("softdelta.joint_state", ...), "softhandler.plant_state", "softhandler.ft_force" /
+    "softhandler.ft_torque" (3 each, on the gripper at G, in G = W axes),
+    "softhandler.sphere_position" (3) [m] in W.
 
     Attributes:
         diagram, plant, scene_graph: the Diagram, plant and SceneGraph.
@@ -173,7 +186,8 @@ class SoftHandlerDiagram:
             set_initial_state, ...).
         gripper: SoftGripperHandles. sphere_body: the sphere (None without object).
         config: the SoftHandlerConfig. plate_top: [m]. sphere_rest: [m] (3,) resting centre.
-        ft_log, sphere_log: VectorLogSinks of "ft_force" and "sphere_position".
+        ft_log, sphere_log: VectorLogSinks of "softhandler.ft_force" and
+            "softhandler.sphere_position".
     """
 
     diagram: Diagram
@@ -190,6 +204,7 @@ class SoftHandlerDiagram:
     visualizer: MeshcatVisualizer | None = None
 
     def port(self, name: str) -> OutputPort:
+        """An exported output port by its full name, e.g. ``"softhandler.ft_force"``."""
         return self.diagram.GetOutputPort(name)
 
 
@@ -253,8 +268,9 @@ class SoftHandlerHandles:
 
 @dataclass(frozen=True)
 class SoftHandlerPorts:
-    """The wired robot (see :func:`wire_softhandler`): ``inputs`` / ``outputs`` by name (the
-    SoftDelta's, "spool_command", "ft_force", "ft_torque"), the VSA (soft) or None."""
+    """The wired robot (see :func:`wire_softhandler`): ``inputs`` / ``outputs`` by exported name
+    (the SoftDelta's "softdelta.*", "softgripper.spool_command", "softhandler.ft_force",
+    "softhandler.ft_torque"), the VSA (soft) or None."""
 
     inputs: dict
     outputs: dict
@@ -305,11 +321,11 @@ def wire_softhandler(
     ports = wire_softdelta(builder, plant, handles.delta, delta_config, platform_force=False)
     inputs = dict(ports.inputs)
     outputs = dict(ports.outputs)
-    inputs["spool_command"] = connect_spool_command(builder, plant, handles.gripper)
+    inputs["softgripper.spool_command"] = connect_spool_command(builder, plant, handles.gripper)
     ft = builder.AddNamedSystem("ft_sensor", ForceTorqueSensor(handles.gripper.mount_joint.index()))
     builder.Connect(plant.get_reaction_forces_output_port(), ft.get_input_port())
-    outputs["ft_force"] = ft.get_force_output_port()
-    outputs["ft_torque"] = ft.get_torque_output_port()
+    outputs["softhandler.ft_force"] = ft.get_force_output_port()
+    outputs["softhandler.ft_torque"] = ft.get_torque_output_port()
     return SoftHandlerPorts(inputs=inputs, outputs=outputs, vsa=ports.vsa)
 
 
@@ -322,7 +338,7 @@ def delta_view(
 ) -> tuple:
     """(log sinks, a function building the SoftDeltaDiagram view once the diagram is built)."""
     logs = {
-        name: LogVectorOutput(ports.outputs[name], builder, publish_period=0.01)
+        name: LogVectorOutput(ports.outputs[f"softdelta.{name}"], builder, publish_period=0.01)
         for name in ("joint_state", "platform_position", "joint_torque", "joint_stiffness")
     }
     plant, scene_graph = diagram_parts
@@ -367,8 +383,10 @@ def build_softhandler_diagram(
     for name, port in ports.outputs.items():
         builder.ExportOutput(port, name)
     state = plant.get_state_output_port()
-    builder.ExportOutput(state, "plant_state")
-    ft_log = LogVectorOutput(ports.outputs["ft_force"], builder, publish_period=FT_PERIOD)
+    builder.ExportOutput(state, "softhandler.plant_state")
+    ft_log = LogVectorOutput(
+        ports.outputs["softhandler.ft_force"], builder, publish_period=FT_PERIOD
+    )
     sphere_log = None
     if sphere_body is not None:
         nq, nv = plant.num_positions(), plant.num_velocities()
@@ -377,7 +395,7 @@ def build_softhandler_diagram(
         sel[:, start + 4 : start + 7] = np.eye(3)  # free body q = (quaternion, p_WB)
         pos = builder.AddNamedSystem("sphere_position", MatrixGain(sel))
         builder.Connect(state, pos.get_input_port())
-        builder.ExportOutput(pos.get_output_port(), "sphere_position")
+        builder.ExportOutput(pos.get_output_port(), "softhandler.sphere_position")
         sphere_log = LogVectorOutput(pos.get_output_port(), builder, publish_period=0.01)
     _, view = delta_view(builder, (plant, scene_graph), handles, delta_config, ports)
     visualizer = None

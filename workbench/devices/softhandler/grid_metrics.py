@@ -3,7 +3,7 @@ success-vs-radius curves, eq. 6 cycle-time bound, eqs. 7-10 force-model comparis
 
 Pure functions of the trial records written by the grid-benchmark sweep; no simulation here.
 Every ``frame`` argument is the validated output of :func:`trials_frame`.
-Figures are built in :mod:`workbench.devices.softhandler.grid_figures`.
+Figures are built in :mod:`workbench.devices.softhandler.figures`.
 
 Frames and units: B is the robot base frame (z up). A trial puts the sphere at the grid node
 (dx, dy) [m] relative to the end-effector's vertical axis (9 x 9 nodes, pitch 10 mm, 001 §IV-A.1).
@@ -29,6 +29,7 @@ import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
+from workbench.core.quantity import choice, flag, quantity, relation, validate
 from workbench.devices.softdelta.stiffness import force_estimate, force_metric
 
 __all__ = [
@@ -48,11 +49,15 @@ __all__ = [
     "ForceModelSummary",
     "GridTrial",
     "cycle_time_ratio",
+    "fig7_comparison",
     "fig7_table",
     "force_model_comparison",
     "force_model_summary",
     "grid_radii",
+    "holes",
+    "lower_soft_force_cases",
     "node_average_force",
+    "soft_better_spheres",
     "success_vs_radius",
     "success_within",
     "trials_frame",
@@ -168,29 +173,52 @@ FIG8_GROUPS: Mapping[str, tuple[str, ...]] = MappingProxyType(
 # --------------------------------------------------------------------------------------------
 
 
-def _finite_float(name: str, value: Any, unit: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
-        raise ValueError(f"{name} = {value!r} must be a real number [{unit}].")
-    out = float(value)
-    if not math.isfinite(out):
-        raise ValueError(f"{name} = {out!r} [{unit}] must be finite (NaN/inf given).")
-    return out
-
-
 def _grid_index(name: str, value: float) -> int:
+    """The grid index of a node offset ``value`` [m]; ValueError off the grid."""
+    problem = _off_grid(name, value)
+    if problem:
+        raise ValueError(problem)
+    return round(value / GRID_PITCH)
+
+
+def _off_grid(name: str, value: float) -> str | None:
     k = round(value / GRID_PITCH)
-    if abs(value - k * GRID_PITCH) > _GRID_TOL or abs(k) > GRID_HALF_NODES:
-        lim = GRID_HALF_NODES * GRID_PITCH
-        raise ValueError(
-            f"{name} = {value!r} m is off the grid: must be a multiple of {GRID_PITCH:g} m in "
-            f"[{-lim:g}, {lim:g}] m (9 x 9 nodes, 001 §IV-A.1)."
-        )
-    return int(k)
+    if abs(value - k * GRID_PITCH) <= _GRID_TOL and abs(k) <= GRID_HALF_NODES:
+        return None
+    lim = GRID_HALF_NODES * GRID_PITCH
+    return (
+        f"{name} = {value!r} m is off the grid: must be a multiple of {GRID_PITCH:g} m in "
+        f"[{-lim:g}, {lim:g}] m (9 x 9 nodes, 001 §IV-A.1)."
+    )
+
+
+def _as_float(value: Any) -> Any:
+    """A stored number (numpy or SQLite scalar) as a Python float; anything else (a bool, a
+    string) unchanged, for validation to name it."""
+    if isinstance(value, (int, float, np.number)) and not isinstance(value, (bool, np.bool_)):
+        return float(value)
+    return value
+
+
+def _as_success(value: Any) -> Any:
+    """``success`` as a bool: SQLite stores booleans as 0/1."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and value in (0, 1):
+        return bool(value)
+    return value
+
+
+_POSITION_SOURCE = "001 §IV-A.1 (9 x 9 grid, 10 mm pitch)"
+_FORCE_SOURCE = "the tared F/T sensor, 001 eq. 8"
 
 
 @dataclass(frozen=True)
 class GridTrial:
     """One grid-benchmark trial (001 §IV-A.3), validated on construction.
+
+    Build it from a stored record with :meth:`from_record`, which turns numpy and SQLite
+    scalars (0/1 for ``success``) into Python floats and bools first.
 
     Args:
         robot: "soft" (SoftDelta) or "rigid" (Rigid Delta).
@@ -200,51 +228,45 @@ class GridTrial:
         peak_force: [N] max_t |f(t)| over the contact and grasp phase (tared F/T sensor).
         peak_force_x, peak_force_y, peak_force_z: [N] f* = f(t*) in B (001 eq. 8), the force ON
             the end-effector; |f*| must equal ``peak_force`` (relative tolerance 1e-3).
-        extra: further record fields, preserved read-only.
+        extra: further record fields, read-only (not parameters: checked for their names only).
     """
 
-    robot: str
-    sphere: str
-    dx: float
-    dy: float
-    success: bool
-    peak_force: float
-    peak_force_x: float
-    peak_force_y: float
-    peak_force_z: float
+    robot: str = choice(None, ROBOTS, source="001 §IV-A.2")
+    sphere: str = choice(None, SPHERES, source="001 Fig. 6(c)")
+    dx: float = quantity(None, unit="m", source=_POSITION_SOURCE)
+    dy: float = quantity(None, unit="m", source=_POSITION_SOURCE)
+    success: bool = flag(None, source="the lift criterion of the trial, 001 §IV-A.3")
+    peak_force: float = quantity(None, unit="N", low=0.0, source=_FORCE_SOURCE)
+    peak_force_x: float = quantity(None, unit="N", source=_FORCE_SOURCE)
+    peak_force_y: float = quantity(None, unit="N", source=_FORCE_SOURCE)
+    peak_force_z: float = quantity(None, unit="N", source=_FORCE_SOURCE)
     extra: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
 
     def __post_init__(self) -> None:
-        if self.robot not in ROBOTS:
-            raise ValueError(f"robot = {self.robot!r} is unknown; expected one of {ROBOTS}.")
-        if self.sphere not in SPHERES:
-            raise ValueError(f"sphere = {self.sphere!r} is unknown; expected one of {SPHERES}.")
-        for name in ("dx", "dy"):
-            value = _finite_float(name, getattr(self, name), "m")
-            _grid_index(name, value)
-            object.__setattr__(self, name, value)
-        for name in _FORCE_FIELDS:
-            object.__setattr__(self, name, _finite_float(name, getattr(self, name), "N"))
-        if self.peak_force < 0.0:
-            raise ValueError(f"peak_force = {self.peak_force!r} N must be >= 0 (a norm).")
+        validate(self)
+
+    @relation
+    def _on_a_grid_node(self) -> str | None:
+        return _off_grid("dx", self.dx) or _off_grid("dy", self.dy)
+
+    @relation
+    def _peak_is_the_norm(self) -> str | None:
         norm = math.sqrt(self.peak_force_x**2 + self.peak_force_y**2 + self.peak_force_z**2)
-        if abs(norm - self.peak_force) > _NORM_RTOL * max(self.peak_force, 1e-3):
-            raise ValueError(
-                f"|f*| = {norm:.6g} N != peak_force = {self.peak_force:.6g} N: f* must be the "
-                "force at the peak of |f(t)| (001 eq. 8)."
-            )
-        success = self.success
-        if isinstance(success, (bool, np.bool_)):
-            success = bool(success)
-        elif isinstance(success, (int, np.integer)) and success in (0, 1):
-            success = bool(success)  # SQLite stores booleans as 0/1
-        else:
-            raise ValueError(f"success = {success!r} must be a bool (or 0/1).")
-        object.__setattr__(self, "success", success)
+        if abs(norm - self.peak_force) <= _NORM_RTOL * max(self.peak_force, 1e-3):
+            return None
+        return (
+            f"|f*| = {norm:.6g} N != peak_force = {self.peak_force:.6g} N: f* = (peak_force_x, "
+            "peak_force_y, peak_force_z) must be the force at the peak of |f(t)| (001 eq. 8)."
+        )
+
+    @relation
+    def _extra_fields_are_extra(self) -> str | None:
+        if not isinstance(self.extra, Mapping):
+            return f"extra = {self.extra!r} must be a mapping of further record fields."
         clash = set(self.extra) & set(_CORE_FIELDS)
         if clash:
-            raise ValueError(f"extra fields {sorted(clash)} clash with the core schema.")
-        object.__setattr__(self, "extra", MappingProxyType(dict(self.extra)))
+            return f"extra fields {sorted(clash)} clash with the core schema."
+        return None
 
     @property
     def size(self) -> str:
@@ -271,8 +293,15 @@ class GridTrial:
         missing = [k for k in _CORE_FIELDS if k not in record]
         if missing:
             raise ValueError(f"trial record misses field(s) {missing}; got {sorted(record)}.")
-        extra = {k: v for k, v in record.items() if k not in _CORE_FIELDS}
-        return cls(**{k: record[k] for k in _CORE_FIELDS}, extra=extra)
+        extra = MappingProxyType({k: v for k, v in record.items() if k not in _CORE_FIELDS})
+        numbers = {k: _as_float(record[k]) for k in ("dx", "dy", *_FORCE_FIELDS)}
+        return cls(
+            robot=record["robot"],
+            sphere=record["sphere"],
+            success=_as_success(record["success"]),
+            **numbers,
+            extra=extra,
+        )
 
     def as_record(self) -> dict[str, Any]:
         """The flat JSON-able dict (core fields then extras)."""
@@ -351,6 +380,52 @@ def fig7_table(frame: pd.DataFrame, *, force_over: str = "success") -> pd.DataFr
             len(g),
         ]
     return table
+
+
+def fig7_comparison(table: pd.DataFrame) -> pd.DataFrame:
+    """:func:`fig7_table` beside :data:`FIG7_PAPER`, one row per (robot, weight, size) with
+    trials: ``<stat>_workbench`` and ``<stat>_paper`` for success_pct [%], mean, std, max [N]."""
+    rows = []
+    for (robot, weight), values in table.iterrows():
+        for size in SIZES:
+            if np.isnan(values[(size, "success_pct")]):
+                continue
+            row = {"robot": robot, "weight": weight, "size": size}
+            for stat in _PAPER_STATS:
+                row[f"{stat}_workbench"] = values[(size, stat)]
+                row[f"{stat}_paper"] = FIG7_PAPER.loc[(robot, weight), (size, stat)]
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def lower_soft_force_cases(table: pd.DataFrame) -> tuple[int, int]:
+    """(cases with a lower mean peak force on the soft robot, cases compared) over the medium
+    and big spheres of :func:`fig7_table` where both robots have a mean (001 §IV-A.5)."""
+    force_rows = table.xs("mean", axis=1, level="stat")
+    comparable = [
+        (w, s)
+        for w in WEIGHTS
+        for s in ("medium", "big")
+        if s in force_rows.columns
+        and not np.isnan(force_rows.loc[("soft", w), s])
+        and not np.isnan(force_rows.loc[("rigid", w), s])
+    ]
+    lower = sum(
+        force_rows.loc[("soft", w), s] < force_rows.loc[("rigid", w), s] for w, s in comparable
+    )
+    return int(lower), len(comparable)
+
+
+def soft_better_spheres(frame: pd.DataFrame) -> tuple[int, int]:
+    """(spheres for which the soft robot succeeds more often than the rigid, spheres)."""
+    by_sphere = frame.groupby(["sphere", "robot"]).success.mean().unstack()
+    return int((by_sphere["soft"] > by_sphere["rigid"]).sum()), len(by_sphere)
+
+
+def holes(frame: pd.DataFrame, robot: str, radius: float = 0.02) -> int:
+    """Failed trials of ``robot`` within ``radius`` [m] of the centre ("holes", 001 §IV-A.5)."""
+    sub = frame[(frame.robot == robot) & (frame.distance <= radius + 1e-9)]
+    return int((~sub.success.astype(bool)).sum())
 
 
 # --------------------------------------------------------------------------------------------

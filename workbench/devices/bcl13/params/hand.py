@@ -1,75 +1,31 @@
 """BCL-13 humanoid soft robotic hand parameters (002 §II-A, Fig. 2c, Fig. 3): 13 pneumatic joints.
 
-Source: ``002_871c7c7c2aa6cbab.txt`` §II-A: "BCL-13 has 13 DOFs with 4 fingers (Fig. 3(b)). Each
-finger has 3 fully actuated joints ... can reach a human finger's workspace ... One palm DOF is
-designed to enable the thumb to oppose towards the other fingers"; §II-C: one pressure-based
-controller per joint with a saturation filter; §III-B: the fist (maximum pressure in every joint)
-holds a 700 g water bottle (Fig. 11h). 002 prints **no dimension, mass, pressure or stiffness**;
-every number below is an ASSUMPTION, documented per field and in ``urdf/bcl13/README.md``.
+002 prints **no dimension, mass, pressure or stiffness**; every number below is an ASSUMPTION,
+documented per field and in ``urdf/bcl13/README.md`` (sections "Size", "Pneumatic joint model"
+and "The 700 g bottle (sizes k)": the derivations of the link lengths, kappa and k).
 
-Joint numbering (002 Fig. 2c, Table I), the order of every 13-tuple below ("B order"):
+Joint numbering (002 Fig. 2c, Table I), the order of every 13-tuple below ("B order"): B-1..B-3
+thumb CMC, MCP, IP flexion (from L-1..L-3); B-4..B-6 index MCP, PIP, DIP (L-5..L-7); B-7..B-9
+middle (L-9..L-11); B-10..B-12 ring (L-13..L-15); B-13 thumb opposition in the palm (L-4). A
+per-joint field's entry i is the value of joint B-(i+1) and of the link that joint moves (B-13
+moves the short thumb base link in the palm, B-1 the thumb metacarpal, ...).
 
-* B-1, B-2, B-3: thumb bending (CMC, MCP, IP flexion; mapped from L-1..L-3),
-* B-4, B-5, B-6: index bending (MCP, PIP, DIP; from L-5..L-7),
-* B-7, B-8, B-9: middle bending (from L-9..L-11),
-* B-10, B-11, B-12: ring bending (from L-13..L-15),
-* B-13: thumb opposition in the palm (from L-4, the thumb CMC palmar abduction).
-
-A per-joint field's entry i is the value of joint B-(i+1) and of the link that joint moves
-(B-13 moves the short thumb base link in the palm, B-1 the thumb metacarpal, ...).
-
-Size (ASSUMPTION): BCL-13 is human-sized ("humanoid", 002 §I, Fig. 3). Link lengths are the
-joint-to-joint (and last joint to fingertip) lengths of an adult hand of length HL = 190 mm with
-the segment/hand-length ratios of Buchholz, Armstrong & Goldstein, "Anthropometric data for
-describing the kinematics of the human hand", Ergonomics 35(3):261-273, 1992 (thumb metacarpal
-0.251, proximal 0.196, distal 0.158; index 0.245/0.143/0.097; middle 0.266/0.170/0.108; ring
-0.244/0.165/0.107), rounded to the mm.
-
-Pneumatic joint model (used by the chamber system and by the URDF's effort limits): a joint at
-gauge pressure p feels the torque tau = kappa p, kappa = ``torque_per_pressure`` [N m/Pa = m^3];
-by virtual work p dV = tau dtheta, the chamber volume is V = V0 + kappa theta with V0 =
-``dead_volume``. The soft joint is elastic about ``rest_angle`` (the unpressurised finger
-straightens): tau_elastic = -k (theta - rest) - b thetadot. The no-load static angle is therefore
-theta = rest + kappa p / k (:func:`equilibrium_angle`), and kappa is sized so that
-theta(operating_pressure) = ``upper`` exactly: kappa = k (upper - rest) / p_op. The operating
-pressure (110 kPa) is the highest the pressure loop commands; the joints bear ``max_pressure``
-(150 kPa), and the loop's worst overshoot above its limit fits between the two
-(:func:`workbench.devices.bcl13.diagram.saturation_limit`). The fist estimate below holds at p_op.
-
-Fist torque estimate (sizes the stiffness k, §III-B, Fig. 11h). A 700 g bottle (W = 6.87 N) of
-diameter 65 mm is wrapped by 4 digits (thumb, index, middle, ring), 3 phalanx contacts each, axis
-along gravity so friction carries the weight: sum(N) >= W / mu = 13.7 N for silicone on PET at
-the low end mu = 0.5 (8.6 N at mu = 0.8); with a safety factor 1.5 (palm reaction ignored, which is
-conservative) the 12 contacts need F = 20.6 N / 12 = 1.72 N each. In the finger plane the links
-are tangent to the circle R + r = 32.5 + 10 mm at their midpoints, where the normal force acts
-through the bottle axis; the moment arm of contact k about joint j is the distance from joint j to
-that line. Summed over the contacts distal to each joint (computed for the lengths below):
-index 116 / 47 / 9.5 mm, middle 119 / 53 / 10.5 mm, ring 115 / 52 / 10 mm, thumb 112 / 61 / 15 mm,
-so the required torques are tau_req = F sum(arms): fingers ~(0.20, 0.09, 0.018) N m, thumb
-~(0.19, 0.105, 0.026) N m (proximal > middle > distal). The wrap blocks the fingers at about
-(45, 50, 33) deg, where a joint at p_max still has tau = kappa p_max - k theta = k (upper - theta),
-i.e. k (0.79, 0.87, 0.82) rad; the thumb, whose human range is short, is assumed blocked at half of
-it (deflections 0.44, 0.52, 0.70 rad). So k >= tau_req / deflection: fingers (0.26, 0.10, 0.022),
-thumb (0.44, 0.20, 0.037) N m/rad; the values below round these up (margin 1.0-1.4). The
-opposition joint B-13 must hold the thumb's 3 x 1.72 N against it at ~30 mm from its axis:
-0.15 N m at half its range (1.05 rad): k >= 0.14 N m/rad (0.35 used: it also keeps the opposed
-thumb's gravity sag below 2 deg). Gravity sag with these k (palm horizontal facing down, half
-pressure, the link masses below): below 2 deg, the largest on B-13 (measured through Drake in
-``tests/bcl13/test_bcl13_model.py``).
+Pneumatic joint: tau = kappa p - k (theta - rest) - b thetadot, chamber volume V = V0 + kappa
+theta (virtual work); the no-load angle is theta = rest + kappa p / k (:func:`equilibrium_angle`)
+and kappa = k (upper - rest) / p_op, so theta(operating_pressure) = upper.
 
 This module imports nothing of the workbench but :mod:`workbench.core.quantity` (bottom layer).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from workbench.core.quantity import Domain, quantity, validate
+from workbench.core.quantity import quantity, relation, validate, vector
 
 __all__ = [
     "FINGER_OF_JOINT",
@@ -82,7 +38,6 @@ __all__ = [
 
 JOINT_COUNT = 13
 _DEG = math.pi / 180.0
-_PER_JOINT_KEY = "workbench_bcl13_per_joint"
 
 #: Digit (or "palm") and anatomical joint of B-1..B-13, in B order (002 Fig. 2c, Table I).
 FINGER_OF_JOINT: tuple[tuple[str, str], ...] = (
@@ -117,11 +72,17 @@ def _per_joint(
     high_open: bool = False,
     source: str,
 ) -> Any:
-    """A 13-tuple field (B order) whose every entry lies in one declared interval."""
-    if len(default) != JOINT_COUNT:
-        raise ValueError(f"per-joint default has {len(default)} entries, expected {JOINT_COUNT}")
-    domain = Domain(unit, low, high, low_open, high_open, source)
-    return dataclasses.field(default=tuple(default), metadata={_PER_JOINT_KEY: domain})
+    """A 13-tuple field in B order (entry i: joint B-(i+1)), every entry on one interval."""
+    return vector(
+        tuple(default),
+        unit=unit,
+        length=JOINT_COUNT,
+        low=low,
+        high=high,
+        low_open=low_open,
+        high_open=high_open,
+        source=source,
+    )
 
 
 def _b(thumb: tuple, finger: tuple, opposition: float) -> tuple[float, ...]:
@@ -153,11 +114,26 @@ _LENGTHS = (
 #: axis of workbench.devices.bcl13.model (the turn that brings the thumb from beside the palm
 #: to the palm normal; the human's 70 deg of palmar abduction, L-4, maps onto it).
 _UPPER = _b((50 * _DEG, 60 * _DEG, 80 * _DEG), (90 * _DEG, 100 * _DEG, 80 * _DEG), 120 * _DEG)
-#: [N m/rad] joint stiffness from the fist estimate (module docstring), rounded up.
+#: [N m/rad] joint stiffness from the fist estimate (urdf/bcl13/README.md), rounded up.
 _STIFFNESS = _b((0.45, 0.22, 0.04), (0.30, 0.12, 0.03), 0.35)
 _MAX_PRESSURE = 150e3  # [Pa] gauge, ASSUMPTION (field max_pressure)
 _OPERATING_PRESSURE = 110e3  # [Pa] gauge, ASSUMPTION (field operating_pressure)
 _VISCOUS_TIME = 0.05  # [s] b / k of the silicone joints (ASSUMPTION, field damping)
+
+
+#: The per-joint fields of BCL13Params (13-tuples in B order).
+_PER_JOINT_FIELDS = (
+    "link_length",
+    "link_radius",
+    "link_mass",
+    "lower",
+    "upper",
+    "rest_angle",
+    "stiffness",
+    "damping",
+    "torque_per_pressure",
+    "dead_volume",
+)
 
 
 @dataclass(frozen=True)
@@ -172,7 +148,8 @@ class BCL13Params:
         high=0.15,
         low_open=True,
         source="ASSUMPTION: human-sized (002 §I, Fig. 3); Buchholz et al. 1992 ratios x HL 190 "
-        "mm (module docstring); B-13: a 20 mm arm from the opposition axis to the thumb base",
+        "mm (urdf/bcl13/README.md, 'Size'); B-13: a 20 mm arm from the opposition axis to the "
+        "thumb base",
     )
     link_radius: tuple[float, ...] = _per_joint(
         _b((0.011, 0.0105, 0.010), (0.010, 0.0095, 0.009), 0.010),
@@ -225,7 +202,8 @@ class BCL13Params:
         unit="N m/rad",
         low=0.0,
         low_open=True,
-        source="ASSUMPTION sized by the 700 g bottle fist (002 §III-B, Fig. 11h): module docstring",
+        source="ASSUMPTION sized by the 700 g bottle fist (002 §III-B, Fig. 11h): "
+        "urdf/bcl13/README.md",
     )
     damping: tuple[float, ...] = _per_joint(
         tuple(_VISCOUS_TIME * k for k in _STIFFNESS),
@@ -342,43 +320,40 @@ class BCL13Params:
 
     def __post_init__(self) -> None:
         validate(self)
-        for f in dataclasses.fields(self):
-            domain: Domain | None = f.metadata.get(_PER_JOINT_KEY)
-            if domain is None:
-                continue
-            value = getattr(self, f.name)
-            if not isinstance(value, tuple) or len(value) != JOINT_COUNT:
-                raise ValueError(
-                    f"BCL13Params.{f.name} = {value!r} must be a tuple of {JOINT_COUNT} real "
-                    f"numbers in B order (B-1 .. B-13), each in {domain.describe()} "
-                    f"(source: {domain.source})."
+
+    @relation
+    def _per_joint_tuples(self) -> str | None:
+        for name in _PER_JOINT_FIELDS:
+            value = getattr(self, name)
+            if not isinstance(value, tuple):
+                return (
+                    f"{name} = {value!r} must be a tuple of {JOINT_COUNT} real numbers in B "
+                    f"order (B-1 .. B-13), not a {type(value).__name__}."
                 )
-            for label, x in zip(joint_labels(), value, strict=True):
-                ok = isinstance(x, (int, float)) and not isinstance(x, bool)
-                if not (ok and domain.contains(float(x))):
-                    unit = f" {domain.unit}" if domain.unit else ""
-                    raise ValueError(
-                        f"BCL13Params.{f.name}[{label}] = {x!r}{unit} is outside its valid range "
-                        f"{domain.describe()} (source: {domain.source})."
-                    )
+        return None
+
+    @relation
+    def _operating_below_max(self) -> str | None:
         if not self.operating_pressure < self.max_pressure:
-            raise ValueError(
-                f"BCL13Params.operating_pressure = {self.operating_pressure:g} Pa must be below "
+            return (
+                f"operating_pressure = {self.operating_pressure:g} Pa must be below "
                 f"max_pressure = {self.max_pressure:g} Pa (the margin for the loop's overshoot)."
             )
+        return None
+
+    @relation
+    def _joint_ranges(self) -> str | None:
         for label, lo, hi, rest in zip(
             joint_labels(), self.lower, self.upper, self.rest_angle, strict=True
         ):
             if not lo < hi:
-                raise ValueError(
-                    f"BCL13Params: joint {label} lower = {lo:g} rad must be below upper = "
-                    f"{hi:g} rad."
-                )
+                return f"joint {label} lower = {lo:g} rad must be below upper = {hi:g} rad."
             if not lo <= rest <= hi:
-                raise ValueError(
-                    f"BCL13Params: joint {label} rest_angle = {rest:g} rad must lie in its "
-                    f"range [{lo:g}, {hi:g}] rad."
+                return (
+                    f"joint {label} rest_angle = {rest:g} rad must lie in its range "
+                    f"[{lo:g}, {hi:g}] rad."
                 )
+        return None
 
     # --- derived ----------------------------------------------------------------------------
     @property

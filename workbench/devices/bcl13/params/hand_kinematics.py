@@ -1,33 +1,29 @@
 """Kinematic models of the hand in 002 §II-B, Fig. 2, as data: human (23 DOF), Leap (20 DOF).
 
 Source: ``002_871c7c7c2aa6cbab.txt`` §II-B, Fig. 2(a, b) and Table I. The paper numbers the DOFs
-but prints no names; the names below follow the numbering implied by Table I:
+but prints no names; the names below follow the numbering implied by Table I
+(``urdf/bcl13/README.md``, "Hand kinematic models"):
 
-* Human (Fig. 2a, 23 DOF): thumb H-1..H-5, index H-6..H-9, middle H-10..H-13, ring H-14..H-17,
-  little H-18..H-21, and two palm DOFs H-22, H-23 at the base of the ring and little fingers.
-  Table I maps H-1..H-3 to the three bending joints of the BCL-13 thumb and H-4 to its palm
-  opposition DOF, so H-1..H-3 are the thumb's flexions (CMC, MCP, IP) and H-4 the CMC
-  abduction (opposition); H-5, dropped with the palm DOFs, is the thumb MCP abduction. For each
-  finger the first three are the bending joints (MCP, PIP, DIP flexion, mapped to B joints) and
-  the fourth is the MCP abduction (dropped by Table I).
-* Leap (Fig. 2b, 20 DOF): the human model without H-5, H-22 and H-23 (002 §II-B: "Two palm
-  DOFs, H-22 and H-23, and one thumb DOF, H-5, were reduced"), renumbered L-1..L-20 in the same
-  order (Table I rows 1-4 and 6-21).
+* Human (Fig. 2a, 23 DOF): thumb H-1..H-5 (CMC, MCP, IP flexion, CMC abduction = opposition,
+  MCP abduction), index H-6..H-9, middle H-10..H-13, ring H-14..H-17, little H-18..H-21 (MCP,
+  PIP, DIP flexion, MCP abduction), and two palm DOFs H-22, H-23.
+* Leap (Fig. 2b, 20 DOF): the human model without H-5, H-22 and H-23 (002 §II-B), renumbered
+  L-1..L-20 in the same order (Table I rows 1-4 and 6-21).
 
-Ranges of motion (ASSUMPTION: the paper gives none): active ranges of a healthy adult hand from
-clinical goniometry tables (American Academy of Orthopaedic Surgeons, "Joint Motion: Method of
-Measuring and Recording", 1965; Hume et al., J. Hand Surg. 15A(2):240-243, 1990). Flexion is
-positive (the finger curls toward the palm), extension negative; abduction is positive away from
-the middle finger (for the thumb: palmar abduction, i.e. opposition, away from the palm plane).
-Zero is the flat hand. The Leap DOFs keep the human ranges (the tracker reports human joints).
+Ranges of motion (ASSUMPTION: the paper gives none): active ranges of a healthy adult hand (AAOS
+1965; Hume et al. 1990). Flexion positive (toward the palm), extension negative; abduction
+positive away from the middle finger (thumb: palmar abduction); zero is the flat hand. The Leap
+DOFs keep the human ranges.
 
-This module imports nothing of the workbench (bottom layer).
+This module imports nothing of the workbench but :mod:`workbench.core.quantity` (bottom layer).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from workbench.core.quantity import REQUIRED, quantity, relation, validate
 
 __all__ = [
     "FINGERS",
@@ -51,21 +47,33 @@ class HandDof:
         label: the paper's label, e.g. "H-6" or "L-5".
         finger: digit name (FINGERS) or "palm".
         joint: anatomical joint and motion, e.g. "MCP flexion".
-        lower, upper: [rad] range of motion (ASSUMPTION, module docstring).
+        lower, upper: [rad] range of motion (ASSUMPTION, urdf/bcl13/README.md).
     """
+
+    __validate_label__ = "label"
 
     label: str
     finger: str
     joint: str
-    lower: float
-    upper: float
+    lower: float = quantity(
+        REQUIRED,
+        unit="rad",
+        source="ASSUMPTION: AAOS 1965 / Hume et al. 1990 active ranges (urdf/bcl13/README.md)",
+    )
+    upper: float = quantity(
+        REQUIRED,
+        unit="rad",
+        source="ASSUMPTION: AAOS 1965 / Hume et al. 1990 active ranges (urdf/bcl13/README.md)",
+    )
 
     def __post_init__(self) -> None:
+        validate(self)
+
+    @relation
+    def _lower_below_upper(self) -> str | None:
         if not self.lower < self.upper:
-            raise ValueError(
-                f"HandDof {self.label}: lower = {self.lower} rad must be below "
-                f"upper = {self.upper} rad."
-            )
+            return f"lower = {self.lower} rad must be below upper = {self.upper} rad."
+        return None
 
 
 def _dof(label: str, finger: str, joint: str, lower_deg: float, upper_deg: float) -> HandDof:

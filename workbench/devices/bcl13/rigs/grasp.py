@@ -26,8 +26,10 @@ from pydrake.multibody.tree import UniformGravityFieldElement
 from workbench.core.arrays import readonly
 from workbench.devices.bcl13.diagram import (
     HANDOVER_STIFFNESS,
+    PALM_GAP,
     R_WP_GRASP,
     BCL13Config,
+    BCL13Handover,
     grasp_object_pose,
 )
 from workbench.devices.bcl13.rigs.leap_synthetic import synthesize
@@ -93,8 +95,12 @@ def run_grasp(
     seed: int = 0,
     hold: float = 1.5,
     config: BCL13Config | None = None,
+    along: float | None = None,
+    gap: float = PALM_GAP,
 ) -> GraspResult:
-    """Grasp ``obj`` with ``gesture`` and hold it for ``hold`` [s] after it is let go."""
+    """Grasp ``obj`` with ``gesture`` and hold it for ``hold`` [s] after it is let go; the
+    object is handed over ``gap`` [m] from the palm, its centre ``along`` [m] from the wrist
+    (None: the power-grasp seat, :func:`~workbench.devices.bcl13.diagram.grasp_object_pose`)."""
     if gesture not in GRASP_GESTURES:
         raise ValueError(f"gesture = {gesture!r} is not one of {GRASP_GESTURES}.")
     if not (math.isfinite(hold) and hold > 0):
@@ -102,22 +108,23 @@ def run_grasp(
     lead = sum(d for _, d in _LEAD_IN)
     release = lead + CLOSE_TIME
     recording = synthesize((*_LEAD_IN, (gesture, CLOSE_TIME + hold)), seed=seed).recording
-    base = BCL13Config() if config is None else config
+    cfg = BCL13Config() if config is None else config
     pre = sum(d for _, d in _LEAD_IN[:-1])  # start of the pre-shape
-    cfg = dataclasses.replace(
-        base,
+    handover = BCL13Handover(
         grasp_object=obj,
         release_time=release,
         approach_times=(pre + APPROACH[0], pre + APPROACH[1]),
+        object_along=along,
+        object_gap=gap,
     )
-    log = run_teleoperation(recording, cfg)
+    log = run_teleoperation(recording, cfg, handover=handover)
     assert log.object_position is not None
     p = log.object_position
     p_release = np.array([np.interp(release, log.time, p[:, k]) for k in range(3)])
     slip = float(np.linalg.norm(p[-1] - p_release))
     before = np.array([np.interp(release - 0.02, log.time, p[:, k]) for k in range(3)])
     p_handover = grasp_object_pose(
-        obj, cfg.params, along=cfg.object_along, gap=cfg.object_gap
+        obj, cfg.params, along=handover.object_along, gap=handover.object_gap
     ).translation()
     force_W = HANDOVER_STIFFNESS * (before - p_handover)
     force_P = R_WP_GRASP.inverse().multiply(force_W)

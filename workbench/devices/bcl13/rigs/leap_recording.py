@@ -1,34 +1,13 @@
 """Hand-tracking recordings (Leap Motion Controller, 002 §II-D, §III-A) as CSV files.
 
-Format (UTF-8 text, one frame per line, comma separated, no quoting):
-
-1. Optional metadata lines before the header, each ``# key: value`` (key non-empty, without
-   ``:``; keys unique; e.g. ``rate``, ``source``, ``handedness``). Values are kept as strings.
-2. The header, exactly::
-
-       time_s,hand_count,confidence_1,confidence_2,L1,L2,...,L20
-
-3. One data line per frame (at least one), 24 fields:
-
-   * ``time_s`` [s]: finite, strictly increasing;
-   * ``hand_count``: integer >= 0, the number of hands the tracker sees (>= 2 is the paper's
-     stop command, 002 §II-D);
-   * ``confidence_1``, ``confidence_2``: per-hand tracking confidence in [0, 1]; present exactly
-     for the hands seen (confidence_1 iff hand_count >= 1, confidence_2 iff hand_count >= 2),
-     blank (or ``nan``) otherwise;
-   * ``L1`` .. ``L20`` [rad]: the first hand's 20 Leap DOF angles (002 Fig. 2b,
-     :data:`workbench.devices.bcl13.params.hand_kinematics.LEAP_DOFS`), |angle| <= pi; blank (or
-     ``nan``) when
-     not tracked, and all blank when hand_count = 0.
-
-Blank lines are ignored. Example (two frames, the second a dropout; angle columns shortened)::
-
-    # rate: 50
-    # source: workbench.devices.bcl13.rigs.leap_synthetic
-    # handedness: right
-    time_s,hand_count,confidence_1,confidence_2,L1,L2,...,L20
-    0.0,1,0.97,,0.0123,0.4,...,-0.01
-    0.02,0,,,,,...,
+Format (UTF-8, comma separated; the full rules and an example: ``urdf/bcl13/README.md``,
+"Recording format"): optional ``# key: value`` metadata lines, then the header
+``time_s,hand_count,confidence_1,confidence_2,L1,...,L20``, then one line per frame (at least
+one): ``time_s`` [s] finite and strictly increasing; ``hand_count`` an integer >= 0;
+``confidence_1``/``confidence_2`` in [0, 1], present exactly for the hands seen (blank or
+``nan`` otherwise); ``L1`` .. ``L20`` [rad] the first hand's Leap DOF angles (002 Fig. 2b,
+:data:`~workbench.devices.bcl13.params.hand_kinematics.LEAP_DOFS`), |angle| <= pi, blank when
+not tracked and all blank when hand_count = 0. Blank lines are ignored.
 
 :func:`load_recording` rejects a malformed file with :class:`RecordingFormatError`, naming the file,
 the 1-based line number and what is wrong. :func:`save_recording` writes atomically with repr
@@ -49,6 +28,7 @@ import numpy as np
 
 from workbench.core.arrays import readonly
 from workbench.core.atomic import write_text
+from workbench.core.quantity import relation, validate
 from workbench.devices.bcl13.params.hand_kinematics import LEAP_DOFS
 
 __all__ = [
@@ -156,43 +136,52 @@ class LeapRecording:
     metadata: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        t = readonly(self.time, float)
-        counts_raw = np.asarray(self.hand_count)
-        if counts_raw.size and not np.all(np.isfinite(counts_raw.astype(float))):
-            raise ValueError("hand_count must be finite integers >= 0.")
-        if counts_raw.size and np.any(
-            counts_raw.astype(float) != np.round(counts_raw.astype(float))
-        ):
-            raise ValueError("hand_count must be integers >= 0.")
-        counts = readonly(counts_raw, np.int64)
-        conf = readonly(self.confidence, float)
-        angles = readonly(self.angles, float)
+        validate(self)
+        _freeze(self)
+
+    @relation
+    def _hand_count_integers(self) -> str | None:
+        counts = np.asarray(self.hand_count)
+        if counts.size and not np.all(np.isfinite(counts.astype(float))):
+            return "hand_count must be finite integers >= 0."
+        if counts.size and np.any(counts.astype(float) != np.round(counts.astype(float))):
+            return "hand_count must be integers >= 0."
+        return None
+
+    @relation
+    def _array_shapes(self) -> str | None:
+        t = np.asarray(self.time, dtype=float)
         n = t.shape[0] if t.ndim == 1 else -1
         if n < 1:
-            raise ValueError(f"time must be a 1-D array of >= 1 frame; got shape {t.shape}.")
-        for name, arr, shape in (
-            ("hand_count", counts, (n,)),
-            ("confidence", conf, (n, 2)),
-            ("angles", angles, (n, len(LEAP_DOFS))),
+            return f"time must be a 1-D array of >= 1 frame; got shape {t.shape}."
+        for name, shape in (
+            ("hand_count", (n,)),
+            ("confidence", (n, 2)),
+            ("angles", (n, len(LEAP_DOFS))),
         ):
-            if arr.shape != shape:
-                raise ValueError(f"{name} has shape {arr.shape}; expected {shape} for {n} frames.")
-        first = _first_bad_frame(t, counts, conf, angles)
-        if first is not None:
-            raise ValueError(f"frame {first[0]}: {first[1]}.")
-        meta = {str(k): str(v) for k, v in dict(self.metadata).items()}
-        for key, value in meta.items():
+            got = np.shape(getattr(self, name))
+            if got != shape:
+                return f"{name} has shape {got}; expected {shape} for {n} frames."
+        return None
+
+    @relation
+    def _frames(self) -> str | None:
+        first = _first_bad_frame(
+            np.asarray(self.time, dtype=float),
+            np.asarray(self.hand_count).astype(np.int64),
+            np.asarray(self.confidence, dtype=float),
+            np.asarray(self.angles, dtype=float),
+        )
+        return None if first is None else f"frame {first[0]}: {first[1]}."
+
+    @relation
+    def _metadata_lines(self) -> str | None:
+        for key, value in _metadata(self.metadata).items():
             if not key.strip() or ":" in key or "\n" in key or key != key.strip():
-                raise ValueError(f"metadata key {key!r} must be non-empty, trimmed, without ':'.")
+                return f"metadata key {key!r} must be non-empty, trimmed, without ':'."
             if "\n" in value or "\r" in value or value != value.strip():
-                raise ValueError(
-                    f"metadata value {value!r} (key {key!r}) must be one trimmed line."
-                )
-        object.__setattr__(self, "time", t)
-        object.__setattr__(self, "hand_count", counts)
-        object.__setattr__(self, "confidence", conf)
-        object.__setattr__(self, "angles", angles)
-        object.__setattr__(self, "metadata", types.MappingProxyType(meta))
+                return f"metadata value {value!r} (key {key!r}) must be one trimmed line."
+        return None
 
     @property
     def num_frames(self) -> int:
@@ -221,6 +210,20 @@ class LeapRecording:
         )
 
     __hash__ = None  # type: ignore[assignment]  # arrays: equality by value, not hashable
+
+
+def _metadata(metadata: Mapping[str, str]) -> dict[str, str]:
+    return {str(k): str(v) for k, v in dict(metadata).items()}
+
+
+def _freeze(rec: LeapRecording) -> None:
+    """Store read-only arrays (int64 hand counts) and a read-only metadata view (not a check:
+    :func:`~workbench.core.quantity.validate` has accepted the values)."""
+    object.__setattr__(rec, "time", readonly(rec.time, float))
+    object.__setattr__(rec, "hand_count", readonly(np.asarray(rec.hand_count), np.int64))
+    object.__setattr__(rec, "confidence", readonly(rec.confidence, float))
+    object.__setattr__(rec, "angles", readonly(rec.angles, float))
+    object.__setattr__(rec, "metadata", types.MappingProxyType(_metadata(rec.metadata)))
 
 
 def _cell(x: float) -> str:
@@ -253,8 +256,68 @@ def _number(path, line_no: int, column: str, text: str) -> float:
         ) from None
 
 
+def _metadata_entry(path: Path, line_no: int, raw: str, metadata: dict[str, str]) -> None:
+    """Add the ``# key: value`` line ``raw`` to ``metadata`` (or raise)."""
+    key, sep, value = raw.strip()[1:].partition(":")
+    key, value = key.strip(), value.strip()
+    if not sep or not key:
+        raise RecordingFormatError(path, line_no, f"metadata line {raw!r} must read '# key: value'")
+    if key in metadata:
+        raise RecordingFormatError(path, line_no, f"duplicate metadata key {key!r}")
+    metadata[key] = value
+
+
+def _check_header(path: Path, line_no: int, line: str) -> None:
+    """Raise unless ``line`` is exactly the header :data:`COLUMNS`."""
+    names = tuple(c.strip() for c in line.split(","))
+    if names == COLUMNS:
+        return
+    missing = [c for c in COLUMNS if c not in names]
+    extra = [c for c in names if c not in COLUMNS]
+    detail = "; ".join(
+        part
+        for part in (
+            f"missing {', '.join(missing)}" if missing else "",
+            f"unexpected {', '.join(repr(e) for e in extra)}" if extra else "",
+            "columns out of order" if not missing and not extra else "",
+        )
+        if part
+    )
+    raise RecordingFormatError(
+        path, line_no, f"header is wrong ({detail}); expected {','.join(COLUMNS)}"
+    )
+
+
+def _frame(path: Path, line_no: int, raw: str) -> tuple[float, int, tuple[float, float], list]:
+    """(time [s], hand count, confidences, 20 angles [rad]) of one data line (or raise); the
+    frame rules between the fields are checked for the whole file at once."""
+    cells = raw.split(",")
+    if len(cells) != len(COLUMNS):
+        kind = "missing" if len(cells) < len(COLUMNS) else "extra"
+        raise RecordingFormatError(
+            path,
+            line_no,
+            f"{len(cells)} fields ({kind} columns); expected {len(COLUMNS)}: " + ",".join(COLUMNS),
+        )
+    t = _number(path, line_no, "time_s", cells[0])
+    if math.isnan(t):
+        raise RecordingFormatError(path, line_no, "time_s is blank; every frame needs a time")
+    count_text = cells[1].strip()
+    try:
+        count = int(count_text)
+    except ValueError:
+        raise RecordingFormatError(
+            path, line_no, f"hand_count = {count_text!r} must be an integer >= 0"
+        ) from None
+    conf = np.array([_number(path, line_no, f"confidence_{h + 1}", cells[2 + h]) for h in (0, 1)])
+    row = np.array(
+        [_number(path, line_no, c, v) for c, v in zip(ANGLE_COLUMNS, cells[4:], strict=True)]
+    )
+    return t, count, (float(conf[0]), float(conf[1])), row.tolist()
+
+
 def load_recording(path: str | os.PathLike) -> LeapRecording:
-    """Read a recording (module docstring), validating every line.
+    """Read a recording (format: module docstring), validating every line.
 
     Raises:
         RecordingFormatError: naming the file, the 1-based line and the problem.
@@ -267,10 +330,7 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
         raise RecordingFormatError(path, 0, f"not UTF-8 text ({exc.reason})") from None
     metadata: dict[str, str] = {}
     header_seen = False
-    times: list[float] = []
-    counts: list[int] = []
-    confs: list[tuple[float, float]] = []
-    angles: list[list[float]] = []
+    frames: list[tuple[float, int, tuple[float, float], list]] = []
     line_numbers: list[int] = []  # the file line of each frame
     for line_no, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
@@ -278,86 +338,31 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
             continue
         if not header_seen:
             if line.startswith("#"):
-                key, sep, value = line[1:].partition(":")
-                key, value = key.strip(), value.strip()
-                if not sep or not key:
-                    raise RecordingFormatError(
-                        path, line_no, f"metadata line {raw!r} must read '# key: value'"
-                    )
-                if key in metadata:
-                    raise RecordingFormatError(path, line_no, f"duplicate metadata key {key!r}")
-                metadata[key] = value
-                continue
-            names = tuple(c.strip() for c in line.split(","))
-            if names != COLUMNS:
-                missing = [c for c in COLUMNS if c not in names]
-                extra = [c for c in names if c not in COLUMNS]
-                detail = "; ".join(
-                    part
-                    for part in (
-                        f"missing {', '.join(missing)}" if missing else "",
-                        f"unexpected {', '.join(repr(e) for e in extra)}" if extra else "",
-                        "columns out of order" if not missing and not extra else "",
-                    )
-                    if part
-                )
-                raise RecordingFormatError(
-                    path, line_no, f"header is wrong ({detail}); expected {','.join(COLUMNS)}"
-                )
-            header_seen = True
+                _metadata_entry(path, line_no, raw, metadata)
+            else:
+                _check_header(path, line_no, line)
+                header_seen = True
             continue
         if line.startswith("#"):
             raise RecordingFormatError(
                 path, line_no, "metadata lines ('# key: value') must come before the header"
             )
-        cells = raw.split(",")
-        if len(cells) != len(COLUMNS):
-            kind = "missing" if len(cells) < len(COLUMNS) else "extra"
-            raise RecordingFormatError(
-                path,
-                line_no,
-                f"{len(cells)} fields ({kind} columns); expected {len(COLUMNS)}: "
-                + ",".join(COLUMNS),
-            )
-        t = _number(path, line_no, "time_s", cells[0])
-        if math.isnan(t):
-            raise RecordingFormatError(path, line_no, "time_s is blank; every frame needs a time")
-        count_text = cells[1].strip()
-        try:
-            count = int(count_text)
-        except ValueError:
-            raise RecordingFormatError(
-                path, line_no, f"hand_count = {count_text!r} must be an integer >= 0"
-            ) from None
-        conf = np.array(
-            [_number(path, line_no, f"confidence_{h + 1}", cells[2 + h]) for h in (0, 1)]
-        )
-        row = np.array(
-            [_number(path, line_no, c, v) for c, v in zip(ANGLE_COLUMNS, cells[4:], strict=True)]
-        )
+        frames.append(_frame(path, line_no, raw))
         line_numbers.append(line_no)
-        times.append(t)
-        counts.append(count)
-        confs.append((float(conf[0]), float(conf[1])))
-        angles.append(row.tolist())
     if not header_seen:
         raise RecordingFormatError(
             path, 0, "empty file: no header line " + ",".join(COLUMNS[:4]) + ",L1..L20"
         )
-    if not times:
+    if not frames:
         raise RecordingFormatError(
             path, 0, "no data lines after the header (a recording needs >= 1 frame)"
         )
+    times = np.array([f[0] for f in frames])
+    counts = np.array([f[1] for f in frames], dtype=np.int64)
+    confs = np.array([f[2] for f in frames])
+    angles = np.array([f[3] for f in frames])
     # the frame rules, checked once for the whole file (vectorised), reported at the line
-    first = _first_bad_frame(
-        np.array(times), np.array(counts, dtype=np.int64), np.array(confs), np.array(angles)
-    )
+    first = _first_bad_frame(times, counts, confs, angles)
     if first is not None:
         raise RecordingFormatError(path, line_numbers[first[0]], first[1])
-    return LeapRecording(
-        np.array(times),
-        np.array(counts, dtype=np.int64),
-        np.array(confs),
-        np.array(angles),
-        metadata,
-    )
+    return LeapRecording(times, counts, confs, angles, metadata)

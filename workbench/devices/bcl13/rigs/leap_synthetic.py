@@ -1,66 +1,22 @@
 """Synthetic Leap Motion recordings of the 002 gestures, with a documented tracker model.
 
-**Ground truth.** A script is a sequence of (gesture, duration [s]). Each gesture is a list of key
-poses at fractions of its segment; a pose is a normalised flexion f in [0, 1] per Leap DOF
-(:data:`LEAP_DOFS`), mapped to the angle lower + f (upper - lower). Between key poses the
-trajectory follows the quintic smoothstep 10u^3 - 15u^4 + 6u^5 (zero velocity and acceleration at
-each key pose: C2, smooth), and the first key pose of a segment is reached from the previous
-segment's last pose (the very first segment starts at its first pose). Abduction channels stay
-near neutral (0 rad for the fingers; the thumb's CMC abduction, L-4, opposes the thumb for the
-grasps). The gestures of 002 (:data:`GESTURES`):
+The model in full (gestures, tracker, success probability): ``urdf/bcl13/README.md``,
+"Synthetic tracker". In short:
 
-* ``open``: flat hand (all angles 0), held.
-* ``preshape``: the open hand with the thumb swung out in opposition (L-4 at 90 % of its range),
-  ready for an object to be handed in (ASSUMPTION: how a hand prepares for 002 Fig. 10b).
-* ``open_close``: open, close all five digits, open (002 Fig. 7a).
-* ``index_middle``: index and middle bend and stretch, the other digits closed (002 Fig. 7b-d).
-* ``mango``: whole-hand wrap of a ~90 mm object (002 §III-B, Fig. 10): the digits flex until they
-  meet the object and stop. ASSUMPTION: the wrap angle per finger is the arc of a finger of
-  90 mm (MCP to tip) around a cylinder of radius 45 mm + 10 mm finger half-thickness,
-  90 / 55 = 1.64 rad, split evenly over MCP, PIP and DIP (0.545 rad = 31 deg each).
-* ``fist``: all digits fully flexed (002 §II-D: the robust-grasp command).
-* ``thumbs_up``: thumb extended (flexions 0), four fingers flexed (002 §II-D: the start command).
-* ``second_hand``: the first hand holds its pose while a second hand enters for the middle half
-  of the segment (hand_count 2: the stop command, 002 §II-D).
-
-**Tracker model** (:class:`TrackerModel`; every number an ASSUMPTION shaped by the paper's
-descriptions, which give no numbers except 100 % success in the best region, 002 §III-B):
-
-* jitter: white Gaussian noise per angle, std ``jitter_std`` (2 deg);
-* tremor: physiological tremor reported as seen, per DOF a sinusoid of random frequency in
-  [``tremor_min_frequency``, ``tremor_max_frequency``] = [8, 12] Hz, random phase, amplitude
-  ``tremor_amplitude`` (0.3 deg) times a per-DOF factor in [0.5, 1.5];
-* dropouts: bursty, whole frame (hand_count 0, blank angles and confidences): bursts start at
-  ``dropout_rate`` per second (0.1/s), geometric length with mean ``dropout_mean_duration``
-  (40 ms);
-* tracking failures (002 Fig. 7): the script is split into repetitions of at most
-  ``repetition_duration`` (2 s, one bend-and-stretch); a repetition fails with probability
-  1 - p (p from :meth:`TrackerModel.success_probability`). A failure is an episode starting in the
-  first 30 % of the repetition and lasting 40-70 % of it, in which the moving DOFs of the
-  gesture are wrong: either frozen at the (stale) pose of the episode's start, or mirrored
-  (f reported as f_flat + f_closed - f, flexion shown as extension and back). Confidence drops
-  by ``failure_confidence_drop`` but stays plausible, so a failure is not trivially visible.
-* confidence: confidence_1 = clip(0.6 + 0.38 p - drop + N(0, 0.02^2), 0, 1) with p the best
-  success probability of the script's gestures at the position and drop the failure drop (0
-  outside failures); confidence_2 = clip(0.9 + N(0, 0.02^2), 0, 1) while the second hand is in.
-
-Success probability p(pose, hand, palm, p_LMC), with p_LMC = (x, y, z) the hand above the LMC
-(x along the device's long axis, z up, 002 Fig. 6; the protocol uses z = h = 0.2 m):
-
-* whole-hand poses (open, open_close, mango, fist, thumbs_up, second_hand), 002 Fig. 7(a):
-  "the success rate was closely related to the normal distance of the hand to the x axis",
-  p_a = p_max exp(-((d - d_best) / w_d)^2), d = sqrt(y^2 + z^2), d_best = 0.2 m, w_d = 0.03 m;
-* index_middle, palm down, 002 Fig. 7(b, c): the hand occludes its own index and middle from the
-  far side, so the left hand favours x < 0 and the right hand x > 0:
-  p_b = p_a / (1 + exp(-(u - u_half) / w_u)), u = x (right hand) or -x (left hand),
-  u_half = -0.05 m, w_u = 0.025 m;
-* palm up (any pose), 002 Fig. 7(d), "nowhere satisfactory": p is multiplied by
-  ``palm_up_factor`` (0.3).
+* **Ground truth**: a script of (gesture, duration [s]); each gesture (:data:`GESTURES`) is key
+  poses of normalised flexion f in [0, 1] per Leap DOF (angle lower + f (upper - lower)), joined
+  by the quintic smoothstep 10u^3 - 15u^4 + 6u^5 (C2).
+* **Tracker** (:class:`TrackerModel`, every number an ASSUMPTION shaped by 002's descriptions):
+  white jitter, 8-12 Hz tremor, bursty whole-frame dropouts, and tracking failures (frozen or
+  mirrored moving DOFs) per repetition with probability 1 - p.
+* **Success probability** p(pose, hand, palm, p_LMC) (:meth:`TrackerModel.success_probability`):
+  a Gaussian in the hand's distance to the LMC's x axis (002 Fig. 7a), a logistic occlusion
+  factor for index-middle by side (Fig. 7b, c), times ``palm_up_factor`` palm up (Fig. 7d).
 
 :func:`tracking_success_rate` runs the paper's protocol on this model (002 §III-A: each pose at
-each point 20 times at h = 20 cm): it synthesises and scores each repetition (success = every
-tracked frame within ``SUCCESS_ANGLE_TOLERANCE`` of the truth on the gesture's moving DOFs and no
-dropout longer than ``SUCCESS_MAX_DROPOUT``), it does not return the model probability.
+each point 20 times at h = 20 cm): it synthesises and scores each repetition (every tracked frame
+within ``SUCCESS_ANGLE_TOLERANCE`` of the truth on the moving DOFs, no dropout longer than
+``SUCCESS_MAX_DROPOUT``); it does not return the model probability.
 """
 
 from __future__ import annotations
@@ -72,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate
 from workbench.devices.bcl13.params.hand_kinematics import LEAP_DOFS
 from workbench.devices.bcl13.rigs.leap_recording import LeapRecording
 
@@ -151,7 +107,7 @@ _IM_CLOSED = _pose(f={**_OTHERS_CLOSED, **dict.fromkeys(_INDEX_MIDDLE, 0.85)})
 _IM_CLOSED[_THUMB_ABD] = 0.4
 _THUMBS_UP = _pose(f=dict.fromkeys(_FINGER_FLEX, 0.9))
 # mango: 90 mm finger around a 45 mm radius + 10 mm half-thickness -> 1.64 rad over 3 joints
-_WRAP_PER_JOINT = (90e-3 / (45e-3 + 10e-3)) / 3.0  # [rad] ASSUMPTION (module docstring)
+_WRAP_PER_JOINT = (90e-3 / (45e-3 + 10e-3)) / 3.0  # [rad] ASSUMPTION (README, "mango")
 _MANGO = _pose(
     angles_deg={i: _WRAP_PER_JOINT / _DEG for i in _FINGER_FLEX}
     | {i: 0.6 * _WRAP_PER_JOINT / _DEG for i in _THUMB_FLEX}
@@ -192,7 +148,8 @@ def _check_gesture(name: object) -> str:
 
 @dataclass(frozen=True)
 class TrackerModel:
-    """What the LMC reports for a true hand motion (module docstring). All ASSUMPTIONS."""
+    """What the LMC reports for a true hand motion (urdf/bcl13/README.md, "Synthetic
+    tracker"). All ASSUMPTIONS."""
 
     jitter_std: float = quantity(
         2.0 * _DEG, unit="rad", low=0.0, high=0.5, source="ASSUMPTION: ~2 deg white jitter"
@@ -242,16 +199,21 @@ class TrackerModel:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _tremor_band(self) -> str | None:
         if not self.tremor_min_frequency <= self.tremor_max_frequency:
-            raise ValueError(
-                f"TrackerModel: tremor_min_frequency = {self.tremor_min_frequency} Hz must be <= "
+            return (
+                f"tremor_min_frequency = {self.tremor_min_frequency} Hz must be <= "
                 f"tremor_max_frequency = {self.tremor_max_frequency} Hz."
             )
+        return None
 
     def success_probability(
         self, pose: str, hand: str, palm: str, position: Sequence[float]
     ) -> float:
-        """p that one repetition of ``pose`` at ``position`` [m] is tracked (module docstring)."""
+        """p that one repetition of ``pose`` at ``position`` [m] is tracked (urdf/bcl13/README.md,
+        "Synthetic tracker": p_a, p_b, palm_up_factor)."""
         _check_gesture(pose)
         hand, palm = _check_hand_palm(hand, palm)
         x, y, z = _check_position(position)
@@ -325,7 +287,8 @@ def synthesize(
     hand: str = "right",
     palm: str = "down",
 ) -> SyntheticRecording:
-    """Synthesise a recording of ``script`` (module docstring); same seed, same arrays.
+    """Synthesise a recording of ``script`` (the model of urdf/bcl13/README.md, "Synthetic
+    tracker"); same seed, same arrays.
 
     Args:
         script: (gesture, duration [s] > 0) pairs, gestures from :data:`GESTURES`.
@@ -344,87 +307,31 @@ def synthesize(
         raise ValueError(f"rate = {rate!r} Hz must be finite and > 0.")
     hand, palm = _check_hand_palm(hand, palm)
     pos = _check_position(position)
-    entries = list(script)
-    if not entries:
-        raise ValueError("script is empty; give (gesture, duration_s) pairs.")
-    segments: list[tuple[str, float, float]] = []
-    t0 = 0.0
-    for entry in entries:
-        try:
-            name, duration = entry
-        except (TypeError, ValueError):
-            raise ValueError(f"script entry {entry!r} must be (gesture, duration_s).") from None
-        _check_gesture(name)
-        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
-            raise ValueError(f"duration of {name!r} = {duration!r} s must be finite and > 0.")
-        segments.append((name, t0, t0 + float(duration)))
-        t0 += float(duration)
-    n = max(1, round(t0 * rate))
+    segments = _segments(script)
+    n = max(1, round(segments[-1][2] * rate))
     t = np.arange(n) / float(rate)
     rngs = [np.random.default_rng([int(seed), stream]) for stream in range(6)]
     jitter_rng, tremor_rng, dropout_rng, failure_rng, conf_rng, _ = rngs
-
-    # ground truth
-    keys: list[tuple[float, np.ndarray]] = []
-    for name, a, b in segments:
-        for frac, pose in _GESTURES[name][0]:
-            keys.append((a + frac * (b - a), pose))
-    if not keys:
-        keys = [(0.0, _OPEN)]
-    keys.insert(0, (0.0, keys[0][1]))
-    flex = _truth_flexion(t, keys)
+    flex = _truth_flexion(t, _key_poses(segments))
     truth = _LOWER + flex * _SPAN
-
-    # hands seen: the second hand, then whole-frame dropouts
-    hands = np.ones(n, dtype=np.int64)
-    for name, a, b in segments:
-        if name == "second_hand":
-            w0, w1 = _SECOND_HAND_WINDOW
-            hands[(t >= a + w0 * (b - a)) & (t < a + w1 * (b - a))] = 2
-    dropped = np.zeros(n, dtype=bool)
-    p_start = min(1.0, tracker.dropout_rate / rate)
-    starts = np.flatnonzero(dropout_rng.random(n) < p_start)
-    mean_frames = max(1.0, tracker.dropout_mean_duration * rate)
-    lengths = dropout_rng.geometric(1.0 / mean_frames, size=starts.size)
-    for s, length in zip(starts, lengths, strict=True):
-        dropped[s : s + length] = True
+    hands = _hands_seen(t, segments)
+    dropped = _dropouts(n, rate, tracker, dropout_rng)
 
     # what the tracker reports: truth + tremor + jitter, with failure episodes
     freq = tremor_rng.uniform(tracker.tremor_min_frequency, tracker.tremor_max_frequency, _N)
     phase = tremor_rng.uniform(0.0, 2.0 * math.pi, _N)
     amp = tracker.tremor_amplitude * tremor_rng.uniform(0.5, 1.5, _N)
-    reported_flex = flex.copy()
-    confidence_drop = np.zeros(n)
-    failures: list[tuple[float, float, str]] = []
-    for name, a, b in segments:
-        p = tracker.success_probability(name, hand, palm, pos)
-        blocks = max(1, math.ceil((b - a) / tracker.repetition_duration - 1e-9))
-        edges = np.linspace(a, b, blocks + 1)
-        moving = list(_GESTURES[name][1])
-        for r0, r1 in itertools.pairwise(edges):
-            draws = failure_rng.random(4)
-            if draws[0] < p:
-                continue
-            e0 = r0 + 0.3 * draws[1] * (r1 - r0)
-            e1 = min(r1, e0 + (0.4 + 0.3 * draws[2]) * (r1 - r0))
-            kind = "freeze" if draws[3] < tracker.freeze_fraction else "mirror"
-            frames = np.flatnonzero((t >= e0) & (t < e1))
-            if frames.size == 0:
-                continue
-            if kind == "freeze":
-                reported_flex[np.ix_(frames, moving)] = flex[frames[0], moving]
-            else:
-                mirrored = _OPEN[moving] + _CLOSED[moving] - flex[np.ix_(frames, moving)]
-                reported_flex[np.ix_(frames, moving)] = np.clip(mirrored, 0.0, 1.0)
-            confidence_drop[frames] = tracker.failure_confidence_drop
-            failures.append((float(e0), float(e1), kind))
+    probability = {  # p of each of the script's gestures at the position
+        name: tracker.success_probability(name, hand, palm, pos) for name, _, _ in segments
+    }
+    reported_flex, confidence_drop, failures = _failures(
+        t, flex, segments, tracker, probability, failure_rng
+    )
     tremor = amp * np.sin(2.0 * math.pi * freq * t[:, None] + phase)
     jitter = tracker.jitter_std * jitter_rng.standard_normal((n, _N))
     angles = np.clip(_LOWER + reported_flex * _SPAN + tremor + jitter, -math.pi, math.pi)
 
-    p_here = max(
-        tracker.success_probability(name, hand, palm, pos) for name in {s[0] for s in segments}
-    )
+    p_here = max(probability.values())
     conf = np.full((n, 2), np.nan)
     conf[:, 0] = np.clip(
         0.6 + 0.38 * p_here - confidence_drop + 0.02 * conf_rng.standard_normal(n), 0.0, 1.0
@@ -447,6 +354,98 @@ def synthesize(
     rec = LeapRecording(t, hands, conf, angles, metadata)
     truth.setflags(write=False)
     return SyntheticRecording(rec, truth, tuple(segments), tuple(failures))
+
+
+def _segments(script: Sequence[tuple[str, float]]) -> list[tuple[str, float, float]]:
+    """(gesture, t_start [s], t_end [s]) per script entry, checked."""
+    entries = list(script)
+    if not entries:
+        raise ValueError("script is empty; give (gesture, duration_s) pairs.")
+    segments: list[tuple[str, float, float]] = []
+    t0 = 0.0
+    for entry in entries:
+        try:
+            name, duration = entry
+        except (TypeError, ValueError):
+            raise ValueError(f"script entry {entry!r} must be (gesture, duration_s).") from None
+        _check_gesture(name)
+        if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+            raise ValueError(f"duration of {name!r} = {duration!r} s must be finite and > 0.")
+        segments.append((name, t0, t0 + float(duration)))
+        t0 += float(duration)
+    return segments
+
+
+def _key_poses(segments: list[tuple[str, float, float]]) -> list[tuple[float, np.ndarray]]:
+    """(time [s], normalised pose) of every gesture's key poses, from the first pose at 0."""
+    keys: list[tuple[float, np.ndarray]] = []
+    for name, a, b in segments:
+        for frac, pose in _GESTURES[name][0]:
+            keys.append((a + frac * (b - a), pose))
+    if not keys:
+        keys = [(0.0, _OPEN)]
+    keys.insert(0, (0.0, keys[0][1]))
+    return keys
+
+
+def _hands_seen(t: np.ndarray, segments: list[tuple[str, float, float]]) -> np.ndarray:
+    """(N,) hand count before dropouts: 1, and 2 in the middle of each second_hand segment."""
+    hands = np.ones(t.size, dtype=np.int64)
+    for name, a, b in segments:
+        if name == "second_hand":
+            w0, w1 = _SECOND_HAND_WINDOW
+            hands[(t >= a + w0 * (b - a)) & (t < a + w1 * (b - a))] = 2
+    return hands
+
+
+def _dropouts(n: int, rate: float, tracker: TrackerModel, rng: np.random.Generator) -> np.ndarray:
+    """(n,) bool: whole-frame dropout bursts (start rate, geometric length) from ``rng``."""
+    dropped = np.zeros(n, dtype=bool)
+    p_start = min(1.0, tracker.dropout_rate / rate)
+    starts = np.flatnonzero(rng.random(n) < p_start)
+    mean_frames = max(1.0, tracker.dropout_mean_duration * rate)
+    lengths = rng.geometric(1.0 / mean_frames, size=starts.size)
+    for s, length in zip(starts, lengths, strict=True):
+        dropped[s : s + length] = True
+    return dropped
+
+
+def _failures(
+    t: np.ndarray,
+    flex: np.ndarray,
+    segments: list[tuple[str, float, float]],
+    tracker: TrackerModel,
+    probability: dict[str, float],
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, list[tuple[float, float, str]]]:
+    """Tracking failures per repetition (frozen or mirrored moving DOFs, with probability
+    1 - p): the reported flexion (N, 20), the confidence drop (N,) and the episodes."""
+    reported_flex = flex.copy()
+    confidence_drop = np.zeros(t.size)
+    failures: list[tuple[float, float, str]] = []
+    for name, a, b in segments:
+        p = probability[name]
+        blocks = max(1, math.ceil((b - a) / tracker.repetition_duration - 1e-9))
+        edges = np.linspace(a, b, blocks + 1)
+        moving = list(_GESTURES[name][1])
+        for r0, r1 in itertools.pairwise(edges):
+            draws = rng.random(4)
+            if draws[0] < p:
+                continue
+            e0 = r0 + 0.3 * draws[1] * (r1 - r0)
+            e1 = min(r1, e0 + (0.4 + 0.3 * draws[2]) * (r1 - r0))
+            kind = "freeze" if draws[3] < tracker.freeze_fraction else "mirror"
+            frames = np.flatnonzero((t >= e0) & (t < e1))
+            if frames.size == 0:
+                continue
+            if kind == "freeze":
+                reported_flex[np.ix_(frames, moving)] = flex[frames[0], moving]
+            else:
+                mirrored = _OPEN[moving] + _CLOSED[moving] - flex[np.ix_(frames, moving)]
+                reported_flex[np.ix_(frames, moving)] = np.clip(mirrored, 0.0, 1.0)
+            confidence_drop[frames] = tracker.failure_confidence_drop
+            failures.append((float(e0), float(e1), kind))
+    return reported_flex, confidence_drop, failures
 
 
 def _score(syn: SyntheticRecording, gesture: str, rate: float) -> bool:

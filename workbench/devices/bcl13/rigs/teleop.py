@@ -1,11 +1,10 @@
 """BCL-13 intuitive control runs: a hand-tracking recording through the 002 Fig. 5 diagram.
 
-``run_teleoperation`` plays a recording (real, :func:`workbench.devices.bcl13.rigs.leap_recording.
-load_recording`, or synthetic, :func:`workbench.devices.bcl13.rigs.leap_synthetic.synthesize`)
-through
-:func:`workbench.devices.bcl13.diagram.build_bcl13_diagram` and returns every logged signal as
-arrays
-(:class:`TeleopLog`), with the tracking metrics of 002 Fig. 9: commanded (the filtered,
+``run_teleoperation`` plays a recording (real:
+:func:`~workbench.devices.bcl13.rigs.leap_recording.load_recording`; synthetic:
+:func:`~workbench.devices.bcl13.rigs.leap_synthetic.synthesize`) through
+:func:`~workbench.devices.bcl13.diagram.build_bcl13_diagram` and returns every logged signal as
+arrays (:class:`TeleopLog`), with the tracking metrics of 002 Fig. 9: commanded (the filtered,
 mapped angle sent as the pressure reference) vs achieved joint angle.
 ``record_pipeline`` is what ``workbench view bcl13 --record`` runs.
 """
@@ -24,6 +23,7 @@ from pydrake.systems.analysis import Simulator
 from workbench.core.arrays import readonly
 from workbench.devices.bcl13.diagram import (
     BCL13Config,
+    BCL13Handover,
     TrackingStream,
     build_bcl13_diagram,
     saturation_limit,
@@ -166,13 +166,15 @@ def run_teleoperation(
     stream: TrackingStream,
     config: BCL13Config | None = None,
     *,
+    handover: BCL13Handover | None = None,
     duration: float | None = None,
     meshcat: Meshcat | None = None,
 ) -> TeleopLog:
     """Simulate ``stream`` through the BCL-13 diagram for ``duration`` [s] (default: to the
-    last sample). With ``meshcat`` the run is recorded into it and published."""
+    last sample), with the object of ``handover`` (None: free air). With ``meshcat`` the run is
+    recorded into it and published."""
     cfg = BCL13Config() if config is None else config
-    built = build_bcl13_diagram(stream, cfg, meshcat=meshcat)
+    built = build_bcl13_diagram(stream, cfg, handover, meshcat=meshcat)
     end = built.duration if duration is None else float(duration)
     if not (math.isfinite(end) and end > 0):
         raise ValueError(f"duration = {duration!r} s must be finite and > 0.")
@@ -231,8 +233,7 @@ def record_pipeline(
 ) -> None:
     """``workbench view bcl13 --record``: play ``recording`` (a CSV, see
     :mod:`workbench.devices.bcl13.rigs.leap_recording`; None: :func:`demo_recording`) through the
-    whole
-    pipeline into ``meshcat`` and publish the animation."""
+    whole pipeline into ``meshcat`` and publish the animation."""
     stream = demo_recording().recording if recording is None else load_recording(recording)
     log = run_teleoperation(stream, duration=duration, meshcat=meshcat)
     print(

@@ -4,55 +4,19 @@ Per channel (one Leap joint angle), state x = [x, x_dot] (position [rad], veloci
 
     x_{t+1} = F x_t + G a_t,   F = [[1, dt], [0, 1]],   G = [dt^2 / 2, dt]^T     (002 eq. 1)
     z_t     = H x_t + v_t,     H = [1, 0],              v_t ~ N(0, R)           (002 eq. 4)
+    Q = sigma^2 G G^T = sigma^2 [[dt^4 / 4, dt^3 / 2], [dt^3 / 2, dt^2]]    (002 eqs. 2-3)
 
-with a_t ~ N(0, sigma^2) the unknown acceleration (002: "an acceleration following a normal
-distribution with mean mu = 0, and variance sigma^2"). The paper's values (002 §III-A): update
-rate dt = 20 ms, sigma^2 = 100000, R = 0.1 (units as printed: with angles in rad, sigma^2 is in
-rad^2/s^4 and R in rad^2).
+with a_t ~ N(0, sigma^2) the unknown acceleration; 002 eq. 3 prints Q's (1, 1) entry "1/t dt^4",
+a slip for 1/4 (:func:`process_noise`). The paper's values (002 §III-A): dt = 20 ms, sigma^2 =
+100000 [rad^2/s^4], R = 0.1 [rad^2]. Textbook recursion (Welch & Bishop, TR 95-041): predict
+(skipped at the first sample), update (skipped when z_k is NaN: a dropout is predict only).
 
-**Process noise (002 eqs. 2-3, derived here).** The model uncertainty w_t = G a_t is a linear
-function of one scalar Gaussian, so it is Gaussian with mean G E[a] = 0 and covariance
-
-    Q = E[w w^T] = G E[a^2] G^T = sigma^2 G G^T
-      = sigma^2 [[dt^2/2 * dt^2/2, dt^2/2 * dt], [dt * dt^2/2, dt * dt]]
-      = sigma^2 [[dt^4 / 4, dt^3 / 2], [dt^3 / 2, dt^2]]                     (:func:`process_noise`)
-
-002 eq. 3 prints the (1, 1) entry as "1/t dt^4": a slip for 1/4 (the factor of G G^T above; the
-off-diagonal 1/2 dt^3 and dt^2 entries the paper prints agree). Q has rank 1 (det Q = 0).
-
-**Recursion** (textbook, e.g. Welch & Bishop, "An Introduction to the Kalman Filter", TR 95-041),
-at each sample k:
-
-    predict:  x^- = F x^+_{k-1},     P^- = F P^+_{k-1} F^T + Q      (skipped at the first sample)
-    update:   S = H P^- H^T + R,     K = P^- H^T / S,
-              x^+ = x^- + K (z_k - H x^-),   P^+ = (I - K H) P^-     (skipped when z_k is NaN)
-
-A NaN measurement (a tracking dropout) is predict only: the estimate coasts at the last velocity
-and P grows. The outputs are the posterior x^+ (the prior when z_k is NaN).
-
-**Initialisation** (not in the paper). Without ``x0`` each channel starts at its first finite
-sample k0 with the prior mean [z_k0, 0] (zero velocity) and P^- = p0 I (``p0`` = 1e4, large
-against R and the steady-state P, so the first two samples fix position and velocity almost
-exactly); the outputs before k0 are NaN (no estimate yet). With ``x0`` (rows [position,
-velocity]), every channel starts at sample 0 with prior mean x0 and P^- = p0 I.
-
-**Steady state.** The covariance/gain recursion does not depend on the data, only on which
-samples are missing, and converges geometrically to the solution of the discrete algebraic
-Riccati equation (:func:`steady_state_gain`). With the paper's values the closed-loop poles of
-(I - K H) F are 0.578 +- 0.280 j (|lambda| = 0.642), so after ~45 samples the time-varying gain
-equals the steady-state gain to machine precision. :func:`kalman_filter` uses this: channels that
-share a NaN pattern share the gains. Each run of valid samples starts with a transient block: the
-time-varying filter from the run's start covariance written as linear maps of the start state and
-of the block's measurements (computed once per distinct start covariance, i.e. once per dropout
-length after a converged run, and cached), applied as one matrix product; once the gain agrees
-with the steady-state gain to ``GAIN_TOLERANCE`` (relative) the rest of the run is the
-steady-state filter as a linear IIR filter (scipy.signal.lfilter) plus the free response of the
-switching state. Dropouts are predicted in closed form (state and covariance). The result equals
-the plain per-sample recursion (:class:`ConstantVelocityKalmanFilter`) to about 1e-13 of the
-signal scale (tested to 1e-12 against a textbook implementation). Cost: one hour of 20 channels
-at 50 Hz (180000 x 20) with whole-frame dropouts takes about 0.25 s on 2 cores
-(benchmarks/bench_kalman.py); channels with independent NaN patterns are filtered group by group
-and cost more (each of 20 channels with 1 % isolated NaNs: a few seconds).
+Initialisation (not in the paper): each channel starts at its first finite sample with prior
+[z_k0, 0] and P^- = p0 I (outputs NaN before), or at sample 0 with ``x0``. :func:`kalman_filter`
+uses the data-independent gain sequence: transient blocks then the steady-state filter
+(:func:`steady_state_gain`) as a linear IIR filter, equal to the per-sample recursion
+(:class:`ConstantVelocityKalmanFilter`) to about 1e-13 of the signal scale. The derivation,
+the initialisation, the steady state and the costs: ``urdf/bcl13/README.md``, "Kalman filter".
 """
 
 from __future__ import annotations
@@ -89,7 +53,7 @@ __all__ = [
 PAPER_DT = 20e-3  # [s] update rate "dt = 20ms", 002 §III-A
 PAPER_SIGMA2 = 100000.0  # [rad^2/s^4] acceleration variance "sigma^2 = 100000", 002 §III-A
 PAPER_R = 0.1  # [rad^2] measurement variance "R = 0.1", 002 §III-A
-DEFAULT_P0 = 1e4  # ASSUMPTION: "large" initial covariance p0 I (module docstring)
+DEFAULT_P0 = 1e4  # ASSUMPTION: "large" initial covariance p0 I (README, "Kalman filter")
 
 #: Relative gain agreement at which :func:`kalman_filter` switches to the steady-state filter.
 GAIN_TOLERANCE = 1e-14

@@ -1,43 +1,22 @@
 """Start/stop supervisor of the 002 intuitive grasping control (002 §II-D), gestures from Leap.
 
-002 §II-D: "a start command recognition was added to avoid sudden pose changes at the beginning
-of LMC capturing the human hand pose. The system will start after recognizing a thumbs-up gesture
-of human hand. Then the system will instruct you to release your hand and start grasping
-control. When more than one hands are recognized in the LMC detection region, the system will
-automatically stop and set all hand joints' pressure to zero." and "we set the fully curled human
-finger pose (i.e. a fist) as the robust grasping command, which enables the maximum pressure".
+002 §II-D: the system starts after a thumbs-up, instructs the user to release the hand, then
+tracks; a fist is "the robust grasping command, which enables the maximum pressure"; more than
+one hand in view stops it and sets every joint's pressure to zero. Modes, evaluated at every
+tracking frame (20 ms, 002 §III-A; the rules in full: ``urdf/bcl13/README.md``, "Supervisor"):
 
-Modes (:data:`WAITING` ... :data:`RELEASE`), evaluated at every tracking frame (period 20 ms,
-the 002 §III-A update rate dt = 20 ms):
+* WAITING (0) -> RELEASE after a thumbs-up held ``thumbs_up_hold`` in valid frames;
+* RELEASE (4) -> TRACKING after the released open hand (every curl <= ``release_curl``) held
+  ``release_hold``;
+* TRACKING (1) <-> FIST (2): a fist enters, its release (hysteresis ``fist_release_curl``) leaves;
+* STOPPED (3), from any mode when a second hand is reported (confidence >=
+  ``second_hand_confidence``); latched until a new one-hand thumbs-up (-> RELEASE).
 
-* WAITING (0): nothing is driven. A thumbs-up held for ``thumbs_up_hold`` (0.5 s, continuously,
-  in valid single-hand frames; any other frame restarts the count) -> RELEASE.
-* RELEASE (4): "release your hand": the hand held released, no digit curled beyond
-  ``release_curl`` (the open hand), for ``release_hold`` -> TRACKING. So tracking starts from a
-  settled open hand (and a settled filter downstream), not from the half-open fingers of a
-  thumbs-up being let go: the sudden pose change the start command is there to avoid.
-* TRACKING (1): the joints follow the tracked angles. A fist -> FIST.
-* FIST (2): maximum pressure in all joints; the fist released (hysteresis, below) -> TRACKING.
-* STOPPED (3): entered from any mode as soon as a second hand is reported; latched: all
-  pressures zero until a new thumbs-up, with one hand, is held for ``thumbs_up_hold`` (-> RELEASE).
-
-A frame is *valid* when exactly one hand is reported, its confidence is >= ``min_confidence``
-and all 20 angles are finite. Invalid frames (dropouts) change no mode except the STOPPED
-trigger, and the ``leap_angles`` output holds the angles of the last valid frame (zeros, the
-flat hand, before the first one). A second hand is *reported* when ``hand_count >= 2`` and its
-confidence ``confidence[1]`` is >= ``second_hand_confidence`` (0 by default: any report stops,
-the conservative reading of 002).
-
-Gestures (plain functions, thresholds documented in :class:`SupervisorConfig`): the normalised
-flexion of a DOF is angle / upper limit of its LEAP_DOFS range, clipped to [0, 1] (0 = flat or
-extended, 1 = end of the flexion range); a digit's curl is the mean of its flexion DOFs (thumb:
-L-1..L-3 CMC/MCP/IP flexion; fingers: MCP, PIP, DIP flexion). Thumbs-up: every finger curled
-(curl >= ``thumbs_up_finger_curl``) with the thumb extended (curl <= ``thumbs_up_thumb_curl``).
-Fist: every finger curled (>= ``fist_finger_curl``) with the thumb flexed over them
-(>= ``fist_thumb_curl``); FIST is left when the smallest finger curl drops below
-``fist_release_curl`` (hysteresis against tremor at the threshold).
-
-:func:`supervise` is the offline form; the LeafSystem runs the same :func:`supervisor_step`.
+A frame is *valid* with exactly one hand, confidence >= ``min_confidence`` and 20 finite angles;
+invalid frames change no mode but the STOPPED trigger, and ``leap_angles`` holds the last valid
+frame (the flat hand before the first). Gestures: a digit's curl is the mean normalised flexion
+(angle / upper limit, clipped to [0, 1]) of its flexion DOFs; thresholds in
+:class:`SupervisorConfig`. :func:`supervise` is the offline form of :func:`supervisor_step`.
 """
 
 from __future__ import annotations
@@ -56,7 +35,7 @@ from pydrake.systems.framework import (
     OutputPort,
 )
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate
 from workbench.devices.bcl13.params.hand_kinematics import FINGERS, LEAP_DOFS
 
 __all__ = [
@@ -175,16 +154,24 @@ class SupervisorConfig:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _fist_hysteresis(self) -> str | None:
         if self.fist_release_curl > self.fist_finger_curl:
-            raise ValueError(
-                f"SupervisorConfig.fist_release_curl = {self.fist_release_curl!r} must not "
-                f"exceed fist_finger_curl = {self.fist_finger_curl!r} (hysteresis)."
+            return (
+                f"fist_release_curl = {self.fist_release_curl!r} must not exceed "
+                f"fist_finger_curl = {self.fist_finger_curl!r} (hysteresis)."
             )
+        return None
+
+    @relation
+    def _gestures_differ(self) -> str | None:
         if self.thumbs_up_thumb_curl >= self.fist_thumb_curl:
-            raise ValueError(
-                f"SupervisorConfig.thumbs_up_thumb_curl = {self.thumbs_up_thumb_curl!r} must be "
-                f"below fist_thumb_curl = {self.fist_thumb_curl!r} (the gestures must differ)."
+            return (
+                f"thumbs_up_thumb_curl = {self.thumbs_up_thumb_curl!r} must be below "
+                f"fist_thumb_curl = {self.fist_thumb_curl!r} (the gestures must differ)."
             )
+        return None
 
 
 def _angles(leap_angles: ArrayLike) -> np.ndarray:
@@ -250,7 +237,8 @@ def supervisor_step(
     leap_angles: ArrayLike,
     config: SupervisorConfig,
 ) -> SupervisorState:
-    """One tracking frame of the module docstring's mode logic."""
+    """One tracking frame of the mode logic (module docstring; urdf/bcl13/README.md,
+    "Supervisor")."""
     conf = np.asarray(confidence, dtype=float).reshape(-1)
     if conf.shape != (2,):
         raise ValueError(f"confidence must be 2 values (first, second hand), got {conf!r}.")

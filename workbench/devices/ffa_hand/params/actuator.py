@@ -1,103 +1,20 @@
 """Fabric finger actuator (FFA) of the sensorized soft hand (000): Table 1, geometry and bending.
 
 Source: ``000_1b7499ad8f32de4d.txt``, §"Development of Sensorized Soft Robotic Hand" (FFA
-fabrication, Table 1) and §"Performance Evaluation" (bending angle, Fig. 8A).
+fabrication, Table 1, :data:`TABLE_1` exactly as printed; row V's "150 folds" is a misprint, the
+model uses N = actuation length / fold base = 4, 6, 6, 6, 5, :func:`segment_count`) and
+§"Performance Evaluation" (bending angle, Fig. 8A). Each FFA is a chain of N rigid 25 mm fold
+segments; a segment at angle theta and gauge pressure p feels the flexion kappa p, the
+elasticity -k (theta - theta_0) and the backing layer's straightening -beta (p - p_s)_+ theta,
+so (000 §Performance)
 
-**The actuator (000 §Development).** A long flexion bladder is folded "in a segmented sinuous
-pattern" on top of a short extension bladder and held there by a fishbone TPU-coated fabric
-backing that fixes the folds "at predefined regular intervals". Each fold is 38 mm of bladder on
-a 25 mm base; the actuation length is the sum of the fold bases; the bladder channel is 22 mm
-wide; an FFA weighs ~16.8 g on average. Table 1 (:data:`TABLE_1`, exactly as printed):
+    Theta(p) = (Theta_0 + a p) / (1 + c (p - p_s)_+),   a = N kappa / k,   c = beta / k,
 
-=====  ==========================  =====  ======================  ========================
-key    finger                      folds  actuation length (mm)   actual finger length (mm)
-=====  ==========================  =====  ======================  ========================
-I      Pollex                      4      100                     105 +- 9.3
-II     Digitus secundus manus      6      150                     150 +- 16.6
-III    Digitus medius manus        6      150                     157 +- 14.7
-IV     Digitus quartus manus       6      150                     146 +- 15
-V      Digitus minimus manus       150    125                     124 +- 12.7
-=====  ==========================  =====  ======================  ========================
-
-Row V prints 150 folds: inconsistent with the paper's own definition (actuation length = folds x
-25 mm gives 125 / 25 = 5 folds; rows I-IV satisfy it exactly). The table keeps the printed 150;
-the model uses the segment count from the definition, N = actuation length / fold base
-(:func:`segment_count`), which is 4, 6, 6, 6, 5.
-
-**Segment chain.** The FFA is a chain of N = actuation length / fold base identical rigid
-segments (one per fold, length l = fold base = 25 mm), joined by N revolute joints about the
-same axis: joint 1 at the clamped inlet end, joint k between folds k-1 and k. Segment k's frame
-is turned by phi_k = theta_1 + ... + theta_k from the base frame.
-
-**Bending angle (000 §Performance, Fig. 2).** The rig clamps the actuator and reads, in a camera
-image, the angle between the horizontal x axis and a line drawn on the tip. Both readings of the
-set-up (base horizontal and the line along the tip's axis, or base hanging vertically and the
-line across the tip) give the same number: the total rotation of the tip relative to the clamped
-base, Theta = phi_N = sum_k theta_k. The unpressurised FFA is already curled (the folded
-bladder's pre-curl): Theta(0) = 112.33 +- 3.95 deg.
-
-**Bending model (per segment, static, no load).** A segment at joint angle theta and gauge
-pressure p feels three torques about its joint:
-
-* flexion, from the flexion bladder pushing the folds apart: tau_f = kappa p, kappa [m^3] the
-  torque per pressure (= dV/dtheta, virtual work p dV = tau dtheta, as
-  :mod:`workbench.physics.pneumatic_chamber`);
-* segment elasticity about the pre-curled rest angle theta_0: tau_e = -k (theta - theta_0);
-* straightening by the backing layer: beyond the onset pressure p_s "the restricted segments of
-  the folded air bladder stiffen and begin to straighten the folded actuator into a beam" (000
-  §Performance, "in this case, 75 kPa"). An inflated beam's bending stiffness grows with its
-  pressure, so the straightening torque is a stiffness toward the straight beam (theta = 0) that
-  grows with the pressure above onset: tau_s = -beta (p - p_s)_+ theta, (x)_+ = max(x, 0).
-
-Equilibrium tau_f + tau_e + tau_s = 0 is linear in theta:
-
-    theta(p) = (k theta_0 + kappa p) / (k + beta (p - p_s)_+),
-
-the same for every segment (no gravity, no load), so Theta = N theta:
-
-    Theta(p) = (Theta_0 + a p) / (1 + c (p - p_s)_+),
-    Theta_0 = N theta_0,   a = N kappa / k  [rad/Pa],   c = beta / k  [1/Pa].
-
-Below p_s the angle rises linearly with slope a; above it the denominator grows and Theta tends to
-the plateau a / c as p -> infinity ("an equilibrium state is reached between the resistive force
-exerted by the stiffening folded bladder and the restraining force applied by the placeholders").
-dTheta/dp just above p_s is a - c Theta(p_s): negative (the curve falls after a peak at p_s)
-exactly when c Theta(p_s) > a.
-
-**Calibration (3 printed points; they are therefore no evidence of the model).** The angle
-depends on the ratios only (Theta_0, a, c); the printed points fix them, with p_s = 75 kPa from
-the text (not fitted):
-
-* 0 kPa: Theta(0) = Theta_0 = 112.33 deg, so theta_0 = Theta_0 / N_cal;
-* P1 = 75 kPa, Theta_1 = 166.39 deg and P2 = 120 kPa, Theta_2 = 157.76 deg: with
-  d_i = (P_i - p_s)_+, Theta_i (1 + c d_i) = Theta_0 + a P_i, i.e. the linear system
-
-      a P1 - c Theta_1 d1 = Theta_1 - Theta_0,
-      a P2 - c Theta_2 d2 = Theta_2 - Theta_0,
-
-  solved by Cramer's rule (:meth:`FFAParams.calibration`). With p_s = P1 (d1 = 0): a = (Theta_1
-  - Theta_0) / P1 = 0.7208 deg/kPa, c = (Theta_0 + a P2 - Theta_2) / (Theta_2 d2) = 5.785e-3
-  /kPa; dTheta/dp above 75 kPa = a - c Theta_1 = -0.242 deg/kPa < 0: the maximum is at 75 kPa
-  (a kink: the backing layer engages abruptly in this model).
-
-The paper's Fig. 8A values at 30, 60 and 90 kPa are not printed; the model predicts 133.95,
-155.58 and 163.05 deg there (:mod:`workbench.devices.ffa_hand.rigs.bending`), consistent with the
-text's
-"maximum bending angle ... in the range between 60 and 80 kPa" only in the weak sense that the
-model's maximum (75 kPa) lies in that range. 000 does not say which finger type was tested:
-ASSUMPTION, the 6-fold, 150 mm type (fingers II-IV, 3 of the 5), N_cal = 6. Other types have the
-same per-fold physics, so a 4-fold thumb bends Theta * 4 / 6.
-
-**Absolute scale (ASSUMPTION; the bending angle does not see it).** Only the ratios are
-identified. kappa is sized from the fold geometry: a fold of bladder length L_f = 38 mm on a base
-b = 25 mm is taken as a circular arch of half-angle alpha with alpha / sin(alpha) = L_f / b
-(arc / chord) and radius R = L_f / (2 alpha), height h = R (1 - cos alpha) = 11.8 mm; the
-pressure on its lateral face (area w_c h, channel width w_c = 22 mm) acts at h / 2 above the
-hinge on the base: kappa = w_c h^2 / 2 = 1.55e-6 m^3. Then k = N_cal kappa / a = 0.74 N m/rad
-and beta = c k. (000 prints no tip force; its pull force, 6.05 N at 120 kPa, could size kappa in
-a later grasp model.)
-
-This module imports nothing of the workbench but :mod:`workbench.core.quantity` (bottom layer).
+with Theta_0, a, c solved from the printed 0, 75 and 120 kPa angles (:meth:`FFAParams.calibration`,
+Cramer's rule; p_s = 75 kPa from the text) and kappa = w_c h^2 / 2 sized from the fold's
+circular arch (:func:`fold_height`, ASSUMPTION). Derivation, calibration and the absolute scale:
+``urdf/ffa_hand/README.md``, "Bending model of one FFA". Imports nothing of the workbench but
+:mod:`workbench.core.quantity` (bottom layer).
 """
 
 from __future__ import annotations
@@ -105,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 __all__ = [
     "FINGER_KEYS",
@@ -131,7 +48,8 @@ class FingerType:
         key: Roman numeral of the digit ("I" .. "V").
         name: the printed Latin name.
         alias: the English digit name (thumb, index, middle, ring, little).
-        folds_printed: the printed "Folds" entry (row V prints 150: see the module docstring).
+        folds_printed: the printed "Folds" entry (row V prints 150: a misprint, see
+            README "Bending model of one FFA").
         actuation_length: [m] printed actuation length (sum of fold bases).
         actual_length: [m] printed mean actual finger length.
         actual_length_std: [m] printed spread of the actual finger length.
@@ -375,36 +293,61 @@ class FFAParams:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _pressures_ordered(self) -> str | None:
+        """The bending data's pressures are ordered: peak < high <= max."""
         if not self.peak_pressure < self.high_pressure <= self.max_pressure:
-            raise ValueError(
-                f"FFAParams: need peak_pressure < high_pressure <= max_pressure, got "
+            return (
+                f"need peak_pressure < high_pressure <= max_pressure, got "
                 f"{self.peak_pressure:g} Pa, {self.high_pressure:g} Pa, {self.max_pressure:g} Pa."
             )
+        return None
+
+    @relation
+    def _onset_before_peak(self) -> str | None:
+        """The straightening starts at or before the maximum."""
         if not self.onset_pressure <= self.peak_pressure:
-            raise ValueError(
-                f"FFAParams.onset_pressure = {self.onset_pressure:g} Pa must not exceed "
-                f"peak_pressure = {self.peak_pressure:g} Pa (the straightening starts at or before "
-                f"the maximum)."
+            return (
+                f"onset_pressure = {self.onset_pressure:g} Pa must not exceed peak_pressure = "
+                f"{self.peak_pressure:g} Pa (the straightening starts at or before the maximum)."
             )
-        fold_height(self.fold_length, self.fold_base)  # raises for a non-arch fold
-        cal = self.calibration()
+        return None
+
+    @relation
+    def _fold_is_an_arch(self) -> str | None:
+        """A fold is a circular arch of at most a half circle (:func:`fold_height`)."""
+        try:
+            fold_height(self.fold_length, self.fold_base)
+        except ValueError as err:
+            return str(err)
+        return None
+
+    @relation
+    def _angle_rises_then_falls(self) -> str | None:
+        """The bending data give positive gains: the angle rises to the peak, then falls."""
+        try:
+            cal = self.calibration()
+        except ValueError as err:
+            return str(err)
         if not (cal.flex_gain > 0 and cal.stiffening_gain > 0):
-            raise ValueError(
-                f"FFAParams: the bending data give flex_gain = {cal.flex_gain:g} rad/Pa and "
+            return (
+                f"the bending data give flex_gain = {cal.flex_gain:g} rad/Pa and "
                 f"stiffening_gain = {cal.stiffening_gain:g} 1/Pa; both must be > 0 (the angle must "
                 f"rise up to the peak and fall after it). Check the three bending-angle fields."
             )
+        return None
 
     # --- derived ----------------------------------------------------------------------------------
     def calibration(self) -> FFACalibration:
-        """Solve the module docstring's 2 x 2 system for a and c, then k and beta."""
+        """Solve README "Bending model of one FFA"'s 2 x 2 system for a and c, then k and beta."""
         t0, t1, t2 = self.rest_bending_angle, self.peak_bending_angle, self.high_bending_angle
         p1, p2, ps = self.peak_pressure, self.high_pressure, self.onset_pressure
         d1, d2 = max(p1 - ps, 0.0), max(p2 - ps, 0.0)
         # [p1, -t1 d1; p2, -t2 d2] [a; c] = [t1 - t0; t2 - t0]
         det = -p1 * t2 * d2 + p2 * t1 * d1
         if det == 0.0:
-            raise ValueError("FFAParams: the bending-angle calibration system is singular.")
+            raise ValueError("the bending-angle calibration system is singular.")
         a = ((t1 - t0) * (-t2 * d2) - (-t1 * d1) * (t2 - t0)) / det
         c = (p1 * (t2 - t0) - p2 * (t1 - t0)) / det
         n = self.calibration_segments

@@ -3,64 +3,30 @@
 Source: ``000_1b7499ad8f32de4d.txt``, §"Development of Sensorized Soft Robotic Hand"
 ("Fabrication of Anthropomorphic Soft Robotic Hand", Table 1, Figures 1-2): a palm carrying five
 FFAs, one of each Table 1 type: I (pollex, the thumb) and II-V (index, middle, ring, little).
-000 prints the fingers (Table 1, :mod:`workbench.devices.ffa_hand.params.actuator`) but **no palm
-dimension, palm mass
-or finger placement**: every field below is an ASSUMPTION, stated with its reason.
-
-**Palm frame P** (monogram notation; the convention of :mod:`workbench.devices.bcl13.model`):
-origin at the wrist, the centre of the palm box's proximal face; +z from the wrist toward the
-finger bases; +x the palm normal, out of the front face, the side the fingers curl toward; +y
-across the palm toward the thumb side (x = y cross z). The palm is the box x in [-t/2, t/2],
-y in [-w/2, w/2], z in [0, L].
-
-**Finger mounts** (:meth:`FFAHandParams.mounts`). Every FFA is the segment chain of
-:mod:`workbench.devices.ffa_hand.finger_model` in its own frame F (+z along the straight finger,
-joint axes
-+y, q > 0 flexes toward +x); a mount is the pose X_PF of F in P.
-
-* Index, middle, ring, little (II, III, IV, V): along the palm's distal edge, F at (0, y_f, L)
-  with R_PF = R_y(beta), beta = ``finger_flexion_offset``: the straight finger points along
-  z_F = (sin beta, 0, cos beta), pitched beta from +z toward the palm normal +x, and flexes
-  toward x_F = (cos beta, 0, -sin beta), back toward the palm. Why beta (ASSUMPTION, 45 deg):
-  the FFA's tip line turns 112-166 deg (000 Fig. 8A); mounted straight (beta = 0) a 150 mm
-  finger's tip ends 100-116 mm in front of the palm plane pointing at most 166 deg from +z, so
-  no object can be squeezed against the palm; pitched 45 deg, the tips come back to 64-120 mm
-  from the palm mid-plane (54-110 mm from its face; rest .. 166 deg), closing on the 40-100 mm
-  objects of 000 Fig. 5. A relaxed human hand rests with its MCP joints flexed by about as
-  much. Side by side with a gap ``finger_gap`` between neighbouring FFAs:
-  y_f = (1.5, 0.5, -0.5, -1.5) s, pitch s = FFA width + gap (index on the thumb side, +y).
-* Thumb (I), opposed: on the palm's front face near the wrist, opposite the index-middle gap, F
-  at (t/2, ``thumb_y``, ``thumb_base_z``), the straight thumb standing out of the palm along the
-  normal (z_F = +x of P) and flexing toward the fingers (x_F = +z of P; y_F = z_F x x_F = -y of
-  P), so R_PF has columns (z, -y, x) of P. ASSUMPTION: 000 shows an anthropomorphic hand but
-  gives no placement; a thumb beside the palm (a first version of this model) curls across the
-  palm face and opposes nothing in the fingers' curl plane, so objects thinner than the fingers'
-  closed curl (~90 mm: a 150 mm FFA curled 166 deg has a 52 mm radius) were held by nothing.
-  Opposed, the thumb pushes the object toward the curling fingers, as a human thumb closes a
-  power grasp.
-
-**Why the palm is wider than a human palm.** The FFAs are 32 mm wide (``FFAParams.width``,
-22 mm channel + 2 x 5 mm seals); four side by side need 4 x 32 + 3 x 2 = 134 mm, so the palm is
-136 mm wide. An ~80 mm human-width palm cannot carry them without overlap. The hand is about
-1.5-2 x human size anyway (Table 1: a 150 mm index FFA; an adult index finger is ~80 mm).
-
-This module imports nothing of the workbench but :mod:`workbench.params` (bottom layer).
+000 prints the fingers (:mod:`workbench.devices.ffa_hand.params.actuator`) but **no palm
+dimension, palm mass or finger placement**: every field below is an ASSUMPTION, stated with its
+reason. Palm frame P: origin at the wrist, +z toward the finger bases, +x the palm normal (the
+side the fingers curl toward), +y toward the thumb side; fingers II-V on the distal edge pitched
+``finger_flexion_offset`` (45 deg) toward the palm normal, the thumb opposed on the palm face
+(:meth:`FFAHandParams.mounts`). Why the pitch, the opposed thumb and the wide palm:
+``urdf/ffa_hand/README.md``, "Palm frame and finger mounts". Imports nothing of the workbench but
+:mod:`workbench.core.quantity` and the actuator's parameters (bottom layer).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import part, quantity, relation, validate
 from workbench.devices.ffa_hand.params.actuator import FFAParams, FingerType, finger_type
 
 __all__ = ["DIGITS", "FFAHandParams", "FingerMount"]
 
 _MM = 1e-3  # [m]
 _DEG = math.pi / 180.0
-#: URDF (roll, pitch, yaw) of the opposed thumb's R_PF (columns z, -y, x of P): module docstring.
+#: URDF (roll, pitch, yaw) of the opposed thumb's R_PF (columns z, -y, x of P; README "Palm frame
+#: and finger mounts").
 _THUMB_RPY = (math.pi / 2, -math.pi / 2, math.pi / 2)
 
 #: The five digits in finger-major order (thumb first) and their Table 1 types (000 Table 1:
@@ -95,9 +61,10 @@ class FingerMount:
 
 @dataclass(frozen=True)
 class FFAHandParams:
-    """Palm and finger placement of the five-FFA hand (SI units; see the module docstring)."""
+    """Palm and finger placement of the five-FFA hand (SI units; README "Palm frame and finger
+    mounts")."""
 
-    ffa: FFAParams = dataclasses.field(default_factory=FFAParams)
+    ffa: FFAParams = part(FFAParams, source="000 Table 1, §Performance")
     palm_length: float = quantity(
         90 * _MM,
         unit="m",
@@ -155,7 +122,7 @@ class FFAHandParams:
         high=math.pi / 2,
         source="ASSUMPTION: fingers II-V mounted pitched 45 deg toward the palm normal, as a "
         "relaxed human MCP joint rests flexed; with 0 deg the 112-166 deg curl of 000 Fig. 8A "
-        "never brings the tips back toward the palm (module docstring)",
+        "never brings the tips back toward the palm (README 'Palm frame and finger mounts')",
     )
     thumb_base_z: float = quantity(
         10 * _MM,
@@ -176,32 +143,39 @@ class FFAHandParams:
 
     def __post_init__(self) -> None:
         validate(self)
-        if not isinstance(self.ffa, FFAParams):
-            raise ValueError(f"FFAHandParams.ffa = {self.ffa!r} must be an FFAParams instance.")
+
+    @relation
+    def _fingers_fit_the_palm(self) -> str | None:
+        """Four FFAs side by side, with their gaps, fit on the palm's width."""
         needed = 4 * self.ffa.width + 3 * self.finger_gap
         if needed > self.palm_width:
-            raise ValueError(
-                f"FFAHandParams.palm_width = {self.palm_width:g} m is too narrow for four FFAs of "
-                f"width {self.ffa.width:g} m with finger_gap = {self.finger_gap:g} m: need "
-                f">= {needed:g} m. Widen the palm or narrow the gap."
+            return (
+                f"palm_width = {self.palm_width:g} m is too narrow for four FFAs of width "
+                f"{self.ffa.width:g} m with finger_gap = {self.finger_gap:g} m: need >= "
+                f"{needed:g} m. Widen the palm or narrow the gap."
             )
+        return None
+
+    @relation
+    def _thumb_on_the_palm_face(self) -> str | None:
+        """The thumb sits on the palm face: across, past the wrist edge, and below the fingers."""
         y_max = self.palm_width / 2 - self.ffa.width / 2
         if abs(self.thumb_y) > y_max:
-            raise ValueError(
-                f"FFAHandParams.thumb_y = {self.thumb_y:g} m puts the thumb off the palm face: "
-                f"|thumb_y| must be <= palm_width/2 - FFA width/2 = {y_max:g} m."
+            return (
+                f"thumb_y = {self.thumb_y:g} m puts the thumb off the palm face: |thumb_y| must "
+                f"be <= palm_width/2 - FFA width/2 = {y_max:g} m."
             )
         if self.thumb_base_z < self.ffa.thickness / 2:
-            raise ValueError(
-                f"FFAHandParams.thumb_base_z = {self.thumb_base_z:g} m puts the thumb's root past "
-                f"the wrist edge: it must be >= half the FFA thickness, "
-                f"{self.ffa.thickness / 2:g} m."
+            return (
+                f"thumb_base_z = {self.thumb_base_z:g} m puts the thumb's root past the wrist "
+                f"edge: it must be >= half the FFA thickness, {self.ffa.thickness / 2:g} m."
             )
         if self.thumb_base_z > self.palm_length:
-            raise ValueError(
-                f"FFAHandParams.thumb_base_z = {self.thumb_base_z:g} m must lie on the palm, in "
+            return (
+                f"thumb_base_z = {self.thumb_base_z:g} m must lie on the palm, in "
                 f"[0, palm_length = {self.palm_length:g}] m."
             )
+        return None
 
     # --- derived ------------------------------------------------------------------------------
     @property

@@ -1,52 +1,16 @@
 """The 20 grasping objects of the fabric hand experiments (000 §"Data Collection Experiments",
 Figures 5 and 7) as documented stand-ins.
 
-What 000 prints about the objects (``000_1b7499ad8f32de4d.txt``):
-
-* twenty daily objects "cover a range of features: rigidity, fragility, shape, size and
-  weight" (§"Data Collection Experiments"); each is grasped with one of four poses (Fig. 7):
-  Pose 1 the power grasp (all fingers), Poses 2 and 3 "fewer fingers" for "objects with smaller
-  profile", Pose 4 a top-down approach, e.g. the banana ("shorter and wider");
-* the only items named: a **wine glass** (rigid, "delicate"), a **bag of refill powder** and a
-  **bag of chips** ("deformable as their shapes change upon being grasped"), a **banana**;
-* object 5 "is a deformable bag filled with powder" whose "change in shape ... varies across
-  different trials" (§"Analysis of Grip State Estimation Networks");
-* objects 5, 6 and 20 "require higher grasping strength to be lifted"; object 19 has "one of the
-  highest grasp success rate at all pneumatic pressure level", object 20 the lowest (§"Grip State
-  Estimation Networks and Experiments", Fig. 7);
-* the first set is objects 1-8 with the references 19 and 20, the second set objects 9-18
-  (Fig. 5; §"Grip State Estimation Networks and Experiments").
-
-Everything else is an ASSUMPTION: a typical retail item reduced to a primitive of
-:mod:`workbench.physics.objects`, inside the hand's reach (grasp widths about 30-90 mm: the 136 mm
-palm and 100-150 mm FFAs of :mod:`workbench.devices.ffa_hand.params.hand`; masses 20-400 g: 400 g
-weighs 3.9 N,
-well below the hand's 26.5 N vertical pull force of 000 Fig. 8D). Which item carries which number is
-also ours, except object 5 (the powder bag). **The stand-ins for 5, 6, 19 and 20 are chosen to have
-the properties the paper reports** (19 light, grippy and palm-sized; 5, 6 and 20 heavy, slippery or
-soft, 20 the hardest by weight over friction and with fewer fingers); whether they are lifted is
-then simulated by the grasp-and-lift rig, never asserted here.
-
-Conventions:
-
-* ``spec`` is the object as it stands on the table: body z_O up, the sizes already in that
-  frame (a lying banana has its long axis along x_O). ``orientation`` only names it ("upright":
-  the item on its base as on a shelf; "lying": on its side or flat), so a scene needs no rotation.
-* ``friction`` is against the hand's TPU-coated fabric (``FFAParams.friction`` = 0.6 for dry
-  objects, an ASSUMPTION too); glass and lacquered metal 0.35, plastics 0.45-0.5, fruit 0.5-0.7,
-  felt, foam and plush 0.8-1.0. All ASSUMPTION: silicone/TPU-on-X tables give 0.3-1.0 for these.
-* ``stiffness`` (point-contact, [N/m]) only for objects whose surface yields visibly under a
-  fingertip; None is the workbench's rigid default.
-* ``crush_force`` ([N], total contact force) only for the fragile items. The hand's total normal
-  force at 120 kPa is about 26.5 N / 0.6 = 44 N (000 Fig. 8D pull force over the fabric friction):
-  000 mentions no damaged object, so each crush force is set above what its pose can press.
-* ``fingers`` per pose (ASSUMPTION: 000 Fig. 7 shows the poses, the text only says "fewer
-  fingers"): Pose 1 and Pose 4 all five digits; Pose 2 thumb + index + middle (a tripod);
-  Pose 3 thumb + index (a pinch).
-* ``size_spread`` (relative 1-sigma of each dimension across trials) is > 0 only for the two
-  deformable bags; :func:`trial_spec` draws a trial's shape from it.
-
-This module imports nothing of the workbench but :mod:`workbench.params` (bottom layer).
+000 names only a wine glass, a bag of refill powder (object 5, deformable), a bag of chips and a
+banana, and says that objects 5, 6 and 20 need more grasping strength, 19 has one of the
+highest and 20 the lowest success rate; the first set is objects 1-8 with the references 19 and
+20, the second 9-18. Everything else is an ASSUMPTION: a typical retail item reduced to a
+primitive of :mod:`workbench.physics.objects` within the hand's reach, whose ``spec`` stands as
+on the table (z_O up), with a friction against the TPU-coated fabric, a contact stiffness only
+where the surface yields, a crush force only for fragile items, the pose's ``fingers`` and a
+``size_spread`` (> 0 only for the deformable bags, drawn per trial by :func:`trial_spec`). The
+stand-ins of 5, 6, 19 and 20 are chosen to have the properties the paper reports; whether they
+are lifted is simulated. Conventions and sources: ``urdf/ffa_hand/README.md``, "The 20 objects".
 """
 
 from __future__ import annotations
@@ -54,11 +18,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from workbench.core.quantity import REQUIRED, choice, count, part, quantity, relation, validate
 from workbench.devices.ffa_hand.params.hand import DIGITS
 from workbench.physics.objects import ObjectSpec
 
@@ -80,7 +45,8 @@ __all__ = [
 
 _DIGIT_NAMES: tuple[str, ...] = tuple(d for d, _ in DIGITS)  # thumb, index, middle, ring, little
 
-#: Grasp pose (000 Fig. 7) -> the digits it closes. ASSUMPTION (module docstring): Pose 1 is the
+#: Grasp pose (000 Fig. 7) -> the digits it closes. ASSUMPTION (README "The 20 objects"): Pose 1 is
+#: the
 #: paper's all-finger power grasp, Pose 4 the top-down approach with all five, Poses 2 and 3 the
 #: "fewer fingers" poses read as a tripod and a pinch.
 POSE_FINGERS: dict[int, tuple[str, ...]] = {
@@ -137,58 +103,68 @@ class FFAObject:
         description: the real item it stands in for and why its numbers.
     """
 
-    number: int
-    spec: ObjectSpec
-    pose: int
-    fingers: tuple[str, ...]
-    orientation: str
-    size_spread: float
-    set_name: str
-    description: str
+    number: int = count(REQUIRED, low=1, high=20, source="000 Fig. 5: objects 1-20")
+    spec: ObjectSpec = part(ObjectSpec, default=REQUIRED, source="README 'The 20 objects'")
+    pose: int = count(REQUIRED, low=1, high=4, source="000 Fig. 7: four grasp poses")
+    fingers: tuple[str, ...] = field(default=REQUIRED)
+    orientation: str = choice(REQUIRED, ORIENTATIONS, source="a name only")
+    size_spread: float = quantity(
+        REQUIRED, unit="", low=0.0, high=_MAX_SPREAD,
+        source="ASSUMPTION: > 0 only for the deformable bags; 30 % is another object",
+    )  # fmt: skip
+    set_name: str = choice(REQUIRED, SET_NAMES, source="000 Fig. 5 caption")
+    description: str = field(default=REQUIRED)
 
     def __post_init__(self) -> None:
-        _check_number(self.number)
-        tag = f"FFAObject {self.number}"
-        if not isinstance(self.spec, ObjectSpec):
-            raise ValueError(f"{tag}: spec must be an ObjectSpec, got {type(self.spec).__name__}.")
-        if isinstance(self.pose, bool) or self.pose not in POSE_FINGERS:
-            raise ValueError(f"{tag}: pose = {self.pose!r} is not one of 1, 2, 3, 4 (000 Fig. 7).")
+        validate(self)
+
+    @relation
+    def _fingers_are_digits(self) -> str | None:
+        """``fingers`` are distinct digits, in the hand's order."""
+        f = tuple(self.fingers)
         if (
-            not self.fingers
-            or len(set(self.fingers)) != len(self.fingers)
-            or not set(self.fingers) <= set(_DIGIT_NAMES)
-            or self.fingers != tuple(d for d in _DIGIT_NAMES if d in self.fingers)
+            not f
+            or len(set(f)) != len(f)
+            or not set(f) <= set(_DIGIT_NAMES)
+            or f != tuple(d for d in _DIGIT_NAMES if d in f)
         ):
-            raise ValueError(
-                f"{tag}: fingers = {self.fingers!r} must be distinct digits of {_DIGIT_NAMES}, "
-                "in that order."
+            return (
+                f"object {self.number}: fingers = {self.fingers!r} must be distinct digits of "
+                f"{_DIGIT_NAMES}, in that order."
             )
-        if self.pose in (1, 4) and self.fingers != _DIGIT_NAMES:
-            raise ValueError(
-                f"{tag}: pose {self.pose} closes all five digits {_DIGIT_NAMES}, got "
-                f"{self.fingers!r}."
+        return None
+
+    @relation
+    def _fingers_of_the_pose(self) -> str | None:
+        """Poses 1 and 4 close all five digits; 2 and 3 fewer, with the thumb (000 Fig. 7)."""
+        if self.pose in (1, 4) and tuple(self.fingers) != _DIGIT_NAMES:
+            return (
+                f"object {self.number}: pose {self.pose} closes all five digits {_DIGIT_NAMES}, "
+                f"got {self.fingers!r}."
             )
         if self.pose in (2, 3) and (len(self.fingers) == 5 or "thumb" not in self.fingers):
-            raise ValueError(
-                f"{tag}: pose {self.pose} uses fewer fingers than five, with the thumb (000 Fig. "
-                f"7), got {self.fingers!r}."
+            return (
+                f"object {self.number}: pose {self.pose} uses fewer fingers than five, with the "
+                f"thumb (000 Fig. 7), got {self.fingers!r}."
             )
-        if self.orientation not in ORIENTATIONS:
-            raise ValueError(
-                f"{tag}: orientation = {self.orientation!r} is not one of {ORIENTATIONS}."
-            )
-        if not (math.isfinite(self.size_spread) and 0.0 <= self.size_spread <= _MAX_SPREAD):
-            raise ValueError(
-                f"{tag}: size_spread = {self.size_spread!r} (relative 1-sigma) is outside "
-                f"[0, {_MAX_SPREAD}]."
-            )
+        return None
+
+    @relation
+    def _set_of_the_number(self) -> str | None:
+        """``set_name`` is the set 000 puts the object in."""
         if self.set_name != set_of(self.number):
-            raise ValueError(
-                f"{tag}: set_name = {self.set_name!r}, but 000 puts object {self.number} in the "
+            return (
+                f"object {self.number}: set_name = {self.set_name!r}, but 000 puts it in the "
                 f"{set_of(self.number)!r} set (first 1-8, second 9-18, reference 19-20)."
             )
-        if not self.description.strip():
-            raise ValueError(f"{tag}: description must say what the stand-in is and why.")
+        return None
+
+    @relation
+    def _described(self) -> str | None:
+        """The description says what the stand-in is and why."""
+        if not isinstance(self.description, str) or not self.description.strip():
+            return f"object {self.number}: description must say what the stand-in is and why."
+        return None
 
     @property
     def name(self) -> str:

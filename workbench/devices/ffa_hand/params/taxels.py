@@ -1,50 +1,17 @@
 """Piezoresistive fabric taxel arrays of the 000 fabric pneumatic hand (force sensor array, Fig. 4).
 
-Source: ``000_1b7499ad8f32de4d.txt`` §"Development of Sensorized Soft Robotic Hand": "Each array
-of piezoresistive sensor consisted of four taxels, each of which measured to be 7 mm by 7 mm.
-Spatial resolution between adjacent taxel was 4 mm. Due to changes in resistance upon application
-of force, voltage output of the sensor changed from its idle state. The extent of voltage drop
-depended on the applied load on the sensor." Five arrays, one per finger. §"Grip State
-Estimation Networks and Experiments": IMU and force sensor readings "recorded at 100 Hz".
+Source: ``000_1b7499ad8f32de4d.txt`` §"Development of Sensorized Soft Robotic Hand": four 7 x 7 mm
+taxels per array, 4 mm apart, whose voltage drops with the load; five arrays, one per finger,
+recorded at 100 Hz. Taxel i of an array covers |x - x_i| <= side / 2, |y| <= side / 2 of its pad
+frame S (z_S the outward pad normal, x_S along the finger), x_i = (i - (n - 1) / 2) (side + gap).
+Read-out law (ASSUMPTION; 000 gives the qualitative behaviour only):
 
-Layout (frame convention, decided here). Each finger's array lives in a pad frame S fixed to the
-finger's pad body B (pose X_BS given by the caller): z_S is the outward pad normal (pointing from
-the finger towards the object), x_S runs along the finger's long axis (base -> tip), y_S = z_S x
-x_S across the finger; the origin So is the centre of the array on the pad surface. Taxel i
-(i = 0..n-1) covers the square
+    R(P) = R0 (1 + P / P0)^-n,   P = F / side^2,   V(P) = V_s R(P) / (R_ref + R(P)),
 
-    |x - x_i| <= side / 2,  |y| <= side / 2,   x_i = (i - (n - 1) / 2) (side + gap)
-
-(n = 4: x_i = (i - 1.5) 11 mm = -16.5, -5.5, 5.5, 16.5 mm; the array spans 4 side + 3 gap = 40 mm).
-The offset of the array along the finger is the translation of X_BS. The 4 mm "spatial
-resolution" is read as the gap between the edges of adjacent taxels (pitch = 11 mm); points in the
-gaps or outside the squares load no taxel.
-
-Read-out law (ASSUMPTION; 000 gives the qualitative behaviour only, no circuit or calibration).
-The piezoresistive fabric between the printed electrodes is modelled with a conductance that
-grows linearly with the pressure on the taxel (contact-area growth between fibres, the usual
-first-order model of conductive fabric, generalised to an exponent n):
-
-    R(P) = R0 (1 + P / P0)^-n,          P = F / side^2 (load F [N] spread over the taxel)
-
-read by a voltage divider: the fabric is the low-side resistor under a fixed R_ref to the supply
-V_s, and the ADC reads the fabric's voltage
-
-    V(P) = V_s R(P) / (R_ref + R(P)),   V_idle = V(0) = V_s R0 / (R_ref + R0).
-
-V falls monotonically from V_idle (no load, "idle state") towards 0 V as P grows: the "voltage
-drop ... depended on the applied load" of 000, saturating (dV/dP -> 0) because R -> 0. With
-R_ref = R0 the idle reading is V_s / 2 (the divider's most sensitive point at no load). Inverse:
-
-    R = R_ref V / (V_s - V),   P = P0 ((R0 / R)^(1/n) - 1),   F = P side^2.
-
-Worked values (defaults V_s = 5 V, R0 = R_ref = 20 kOhm, P0 = 10 kPa, n = 1, side = 7 mm):
-area 49 mm^2, V_idle = 2.5 V; F = 0.49 N (P = P0) -> R = 10 kOhm, V = 5/3 = 1.6667 V;
-F = 4.9 N (P = 100 kPa) -> R = 20/11 kOhm, V = 5/12 = 0.41667 V (83 % of the full drop).
-The ADC (10 bit, 5 V reference, LSB 4.883 mV) reads counts = clip(floor(V / LSB), 0, 2^bits - 1)
-and the host receives counts * LSB.
-
-This module imports nothing of the workbench beyond :mod:`workbench.core.quantity` (bottom layer).
+read by a 10-bit ADC on a 5 V reference (:func:`adc_counts_from_voltage`); the inverses are
+:func:`pressure_from_voltage` and :func:`load_from_voltage`. The layout, the law's reasoning and
+worked values: ``urdf/ffa_hand/README.md``, "Taxel arrays". Imports nothing of the workbench beyond
+:mod:`workbench.core.quantity` (bottom layer).
 """
 
 from __future__ import annotations
@@ -53,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 __all__ = [
     "TaxelArrayParams",
@@ -199,13 +166,17 @@ class TaxelArrayParams:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _supply_within_adc(self) -> str | None:
+        """The divider's supply does not exceed the ADC's reference."""
         if self.supply_voltage > self.adc_reference:
-            raise ValueError(
-                f"TaxelArrayParams.supply_voltage = {self.supply_voltage!r} V exceeds "
-                f"adc_reference = {self.adc_reference!r} V: the idle reading "
-                f"{self.idle_voltage:.4g} V could rail the ADC; lower the supply or raise the "
-                f"reference."
+            return (
+                f"supply_voltage = {self.supply_voltage!r} V exceeds adc_reference = "
+                f"{self.adc_reference!r} V: the idle reading {self.idle_voltage:.4g} V could rail "
+                "the ADC; lower the supply or raise the reference."
             )
+        return None
 
     @property
     def pitch(self) -> float:

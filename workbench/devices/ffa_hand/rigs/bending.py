@@ -1,38 +1,14 @@
 """The FFA bending-angle rig (000 §Performance, Fig. 2, Fig. 8A), virtual, on the static model.
 
-**The paper's rig.** The actuator is clamped on a retort stand with a red line on its tip; a DSLR
-photographs it at each pressure and ImageJ measures the angle between the horizontal and the
-tip line. Pressures 0-120 kPa in 30 kPa steps; "Three samples were used, and the average of the
-data was recorded at each pneumatic pressure." Printed: 112.33 +- 3.95 deg at 0 kPa, 166.39 deg
-at 75 kPa (the maximum; off the 30 kPa grid, no spread printed), 157.76 +- 8.86 deg at 120 kPa.
-The Fig. 8A values at 30, 60 and 90 kPa are **not printed** (:data:`PAPER_BENDING_ANGLE` holds
-only the printed ones).
-
-**Virtual rig** (:func:`bending_rig`). Each of ``samples`` readings per pressure is the model's
-angle (:func:`workbench.devices.ffa_hand.finger_model.bending_angle`) plus Gaussian noise of
-standard
-deviation ``noise_deg`` from ``numpy.random.default_rng(seed)``: one draw lumps the
-sample-to-sample variation of the hand-made actuators and the ImageJ reading of the tip line.
-Default 3.95 deg, the printed 0 kPa spread (ASSUMPTION: pressure-independent; the printed 120 kPa
-spread, 8.86 deg, is larger). The rig reports the mean and the sample standard deviation
-(ddof = 1) per pressure. Since the model is calibrated on the printed 0, 75 and 120 kPa points,
-agreement there is not evidence; the 30/60/90 kPa values are the model's predictions.
-
-**Drake check** (:func:`drake_settle`). For each pressure, the URDF chain of
-:func:`~workbench.devices.ffa_hand.finger_model.ffa_urdf` is loaded into a discrete SAP
-MultibodyPlant,
-**gravity off** (the static model is a no-load model; the measured angles already contain the
-real rig's gravity sag, so adding gravity would count it twice), its base welded to the world,
-started at the 0 kPa rest pose (every joint at theta_0), and driven by the model's joint torque:
-the constant part kappa p + k theta_0 as actuation, the theta-proportional part -(k + beta
-(p - p_s)_+) theta as Drake's implicit PD-controlled actuator (Kp = k + beta (p - p_s)_+, Kd = 0,
-desired state 0), so the torque on each joint is exactly
-:func:`~workbench.devices.ffa_hand.finger_model.joint_torque`; the URDF's joint damping b = k x 20
-ms lets
-it settle. After ``settle_time`` the tip-line angle is read from the pose of the ``tip`` frame
-in the base frame (rotation about y, unwrapped with the joint-angle sum) and must equal
-``bending_angle`` within :data:`SETTLE_TOLERANCE`; the tip position must equal
-:func:`~workbench.devices.ffa_hand.finger_model.tip_position`.
+000 clamps the actuator, photographs its tip line at 0-120 kPa in 30 kPa steps (three samples,
+averaged) and prints 112.33 +- 3.95 deg at 0 kPa, 166.39 deg at 75 kPa (the maximum) and
+157.76 +- 8.86 deg at 120 kPa (:data:`PAPER_BENDING_ANGLE`; 30, 60, 90 kPa are not printed).
+:func:`bending_rig` reads the model's angle plus Gaussian noise (``noise_deg``, ASSUMPTION the
+printed 0 kPa spread) ``samples`` times per pressure; the model is calibrated on the printed
+points, so 30/60/90 kPa are its predictions. :func:`drake_settle` checks the model against the
+URDF chain settled in a SAP plant (gravity off, the joint torque exactly
+:func:`~workbench.devices.ffa_hand.finger_model.joint_torque`) within :data:`SETTLE_TOLERANCE`.
+The rig and the check in detail: ``urdf/ffa_hand/README.md``, "Bending rig".
 """
 
 from __future__ import annotations
@@ -119,7 +95,7 @@ def bending_rig(
     noise_deg: float = DEFAULT_NOISE_DEG,
     finger: str | FingerType = DEFAULT_FINGER,
 ) -> BendingRigResult:
-    """Run the virtual bending rig: ``samples`` noisy readings per pressure (module docstring).
+    """Run the virtual bending rig: ``samples`` noisy readings per pressure (README "Bending rig").
 
     Raises:
         ValueError: for pressures outside [0, max_pressure], samples < 1 or noise_deg < 0.

@@ -3,27 +3,19 @@ metadata and the per-object success table.
 
 000: "For each object, the experiment was repeated 15 times whereby supplied pneumatic pressure
 was varied to 50, 80, and 120 kPa for each of the five trials ... a total of 300 sets of time
-series". Here: objects 1-20 (:mod:`workbench.devices.ffa_hand.params.objects`) x pressures
-:data:`PRESSURES_KPA` x trials 0-4, one
-:func:`workbench.devices.ffa_hand.rigs.grasp_lift.grasp_lift_trial`
-each, run through the resumable sweep runner (:meth:`workbench.core.runs.Run.sweep`), whose
-per-trial
-seed is a function of the run seed and the trial key only
-(:func:`workbench.core.sweep.trial_seed`): the same command with the same seed regenerates the same
-files (:mod:`workbench.devices.ffa_hand.grip_dataset` writes them byte for byte deterministically).
-``--quick``: :data:`QUICK_OBJECTS` x 3 pressures x 1 trial.
-
-The metadata records everything needed to know what the numbers mean and to regenerate them:
-the object table, pressures, each trial's seed, the sensor layout (taxel geometry and read-out,
-pads' segments, IMU rate, noise and filter), the rig's timeline and labelling rule, and the code
-provenance (git commit and the sources' fingerprint; no host or clock, which would break the
-byte-identity).
+series". Here objects 1-20 x :data:`PRESSURES_KPA` x trials 0-4, one
+:func:`~workbench.devices.ffa_hand.rigs.grasp_lift.grasp_lift_trial` each, through the resumable
+sweep runner (per-trial seed from the run seed and the trial key only), written byte for byte
+deterministically (:mod:`workbench.devices.ffa_hand.grip_dataset_writer`); ``--quick``:
+:data:`QUICK_OBJECTS` x 3 pressures x 1 trial. The metadata records the object table, pressures,
+seeds, sensor layout, the rig's timeline and labelling rule and the code provenance (no host or
+clock): ``urdf/ffa_hand/README.md``, "Grasp-and-lift dataset".
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +26,7 @@ from pydrake.multibody.tree import BodyIndex
 from workbench.core.provenance import code_fingerprint, git_state, package_versions
 from workbench.core.sweep import TrialSpec
 from workbench.devices.ffa_hand.diagram import pad_frames
-from workbench.devices.ffa_hand.grip_dataset import write_dataset
+from workbench.devices.ffa_hand.grip_dataset_writer import write_dataset
 from workbench.devices.ffa_hand.grip_labels import G0
 from workbench.devices.ffa_hand.params.hand import DIGITS
 from workbench.devices.ffa_hand.params.objects import FFA_OBJECTS, object_table
@@ -49,6 +41,7 @@ __all__ = [
     "TRIALS",
     "dataset_metadata",
     "dataset_specs",
+    "pressures_lowest",
     "success_table",
     "write_grip_dataset",
 ]
@@ -111,7 +104,8 @@ def _jsonable(value: Any) -> Any:
 
 
 def dataset_metadata(records: Sequence[Any], run_seed: int) -> dict[str, Any]:
-    """The metadata.json content (module docstring) for the sweep's ``records``: the rig and
+    """The metadata.json content (README "Grasp-and-lift dataset") for the sweep's ``records``:
+    the rig and
     sensor settings of the trials
     (:func:`workbench.devices.ffa_hand.rigs.grasp_lift.grasp_lift_trial`
     builds every trial from the defaults recorded here)."""
@@ -121,7 +115,7 @@ def dataset_metadata(records: Sequence[Any], run_seed: int) -> dict[str, Any]:
     imu = ObjectIMU(BodyIndex(0), [0.0, 0.0, -G0])
     table = object_table()
     objects = [{k: _jsonable(v) for k, v in row.items()} for row in table.to_dict(orient="records")]
-    layouts = {tuple(r.result.get("taxel_segment", rig.taxel_segment)) for r in records}
+    layouts = {tuple(r.result.get("taxel_segment", rig.taxel_segments)) for r in records}
     if len(layouts) != 1:
         raise ValueError(
             f"the records use several taxel layouts {sorted(layouts)}: one per dataset."
@@ -238,3 +232,16 @@ def success_table(records: Sequence[Any]) -> pd.DataFrame:
     )
     out.insert(1, "name", out["object"].map(names))
     return out
+
+
+def pressures_lowest(table: pd.DataFrame, number: int, exclude: Iterable[int] = ()) -> int:
+    """At how many of :data:`PRESSURES_KPA` object ``number`` has the lowest success rate of
+    ``table`` (:func:`success_table`; ``exclude``: objects left out), and strictly below the
+    best (ties with the lowest count; all equal does not)."""
+    lowest = 0
+    for p in PRESSURES_KPA:
+        rows = table[(table.pressure_kpa == p) & ~table.object.isin(list(exclude))]
+        mine = float(rows[rows.object == number].success_rate.iloc[0])
+        others = rows[rows.object != number].success_rate
+        lowest += int(mine <= others.min() + 1e-12 and mine < others.max() - 1e-12)
+    return lowest

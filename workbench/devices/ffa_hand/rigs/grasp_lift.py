@@ -4,71 +4,16 @@
 poses (Figure 7) ... held on the table for 1.5 s and lifted 50 mm above the table in 1 s", at
 supplied pressures 50, 80 and 120 kPa; an IMU on the object and the five taxel arrays are
 recorded at 100 Hz; the IMU's rate of change labels every sample stable / shifting / slipping.
-
-**Rig.** The UR5e is a vertical lift: a 1 kg carriage on a prismatic joint along world z, held
-by a stiff implicit PD actuator (Kp = 1e5 N/m, Kd = 700 N s/m, ~ critically damped with the
-hand; ASSUMPTION: a position-controlled arm, its compliance neglected) plus the carriage's and
-hand's weight as feed-forward, following a rest-to-rest minimum-jerk rise of ``lift_height`` in
-``lift_time`` (:func:`workbench.physics.min_jerk.min_jerk_quintic`; ASSUMPTION: 000 does
-not give the UR5e's profile). The hand's palm frame P is welded to the carriage. The table is a
-box whose top is the world plane z = 0 (friction ``table_friction``). Contacts use Drake's
-point contact under SAP at 1 ms; a pair's Coulomb coefficient is Drake's combination
-2 mu_a mu_b / (mu_a + mu_b) of the fabric's ``FFAParams.friction`` (0.6, ASSUMPTION) and the
-object's ``ObjectSpec.friction`` (e.g. 0.35 for glass gives 0.44). The single-FFA pull rig's
-calibrated ``pull_friction`` (1.004) is not used here: it is an effective coefficient of that
-rig's 0.5 ms step (:mod:`workbench.devices.ffa_hand.rigs.finger_pull`).
-
-**Poses** (000 Fig. 7, whose pictures give only the idea; ASSUMPTION for the geometry). The hand
-approaches from the side: the palm vertical facing +x of the world, fingers along +y, the finger
-stack vertical with the index at the bottom, nearest the table, where the fewer-finger poses
-need it for small objects (x_P = W x, y_P = -W z, z_P = W y); the fingers wrap the object about
-its vertical axis and the opposed thumb (:mod:`workbench.devices.ffa_hand.params.hand`) pushes it
-into them.
-Pose 1, the power grasp, inflates all five digits; poses 2 and 3, "fewer fingers" for smaller
-objects, inflate the thumb and the index (+ middle for pose 2). The pose's digits
-(:class:`GraspLiftConfig.active_digits`) are inflated; the others stay vented but still curl at
-rest. **Deviation:** pose 4, 000's top-down approach ("the banana ... from top-down
-orientation"), is taken from the side with all five digits, like pose 1. From above, the model's
-curled fingers reach 120-130 mm below the palm face at 0 kPa (a 150 mm finger pitched 45 deg and
-curled 112 deg) and would go through the table before closing on a 25-40 mm high object; the
-real fabric fingers fold against the table, which a chain of rigid segments cannot. From the
-side, a lying object's long axis lies in the fingers' curl plane, so the fingers cannot wrap it:
-the pose-4 objects are run (their trials are in the dataset) but their outcomes measure this
-limitation, not the paper's grasp, and ``analyses/ffa_hand/ffa_dataset.py`` leaves them out of the
-Fig. 7
-verdicts.
-
-**Placement.** The object stands on the table as its ObjectSpec describes it (O aligned with the
-world: a lying banana has its long axis along world x, the palm normal), its lowest point at z =
-``drop_gap``. In P it sits against the palm face: centre at x_P = t/2 + gap + e_x (e: half
-extents of its bounding box along P's axes), z_P = L - e_z (its distal face flush with the
-palm's distal edge, under the pitched fingers' roots), y_P = the mean y of the active digits,
-thumb included, for the fewer-digit poses 2 and 3 (0 for all five). The hand is raised, if
-needed, so its lowest edge clears the table by ``table_clearance`` (a short object then sits
-lower in the finger stack). :func:`seat` then moves the object on the table by the smallest step
-along the palm's long axis, and if needed out from the palm face, that clears the straight hand
-(the thumb and the pitched fingers bound the opening, which widens away from the palm), and
-starts each finger at the largest uniform curl (<= the rest curl theta_0) that overlaps nothing,
-so the 0 kPa curl preloads the object without an initial overlap.
-
-**Timeline.** 0 .. ``settle_time``: the object settles, fingers at their seat; valves open at
-``settle_time`` (the hold on the table, ``hold_time`` = 1.5 s, includes the inflation); the lift
-rises from ``settle_time + hold_time`` for ``lift_time`` = 1 s; the hand then holds
-``hold_lifted_time``. The recording spans [settle_time, end): phase 0 hold on the table, 1 lift,
-2 hold lifted.
-
-**Outcome.** ``lift_height`` = rise of the object's centre from the start of the recording to
-the end; success = rise >= ``success_fraction`` x the lift (ASSUMPTION 0.8: the object came up
-with the hand and stayed). ``max_tilt`` = largest angle between the object's z axis and its
-initial z axis [rad]. Labels: :func:`workbench.devices.ffa_hand.grip_labels.label_grip_states` on
-the
-recorded IMU with the relative change taken against at least 1 g (``LABEL_G_FLOOR``): 000's
-"rate of change ... exceeds 5%" is undefined on an axis that reads ~0, and every axis of the
-accelerometer shares the gravity reading as its scale, so a shift is a change of more than
-5 % of g (0.49 m/s^2) in one 10 ms sample. A shift is an event, not a lasting state: the label
-returns to stable ``LABEL_SETTLE_TIME`` = 0.3 s after the last exceedance (ASSUMPTION; without
-it the fingers' first squeeze on the table would label the whole trial shifting); slipping
-(a fluctuation) latches.
+Here the hand hangs from a vertical lift (a PD-held carriage following a minimum-jerk rise),
+approaches from the side (palm vertical, the fingers wrapping the object about its vertical
+axis, the opposed thumb pushing it into them) and the object stands on a table
+(:func:`placement`, then :func:`seat`). **Deviation:** pose 4, 000's top-down approach, is taken
+from the side with all five digits; its outcomes measure that limitation. Timeline: settle, hold
+on the table (the valves open), lift, hold lifted; success = the object rose >= 80 % of the
+lift; labels by :func:`~workbench.devices.ffa_hand.grip_labels.label_grip_states` (5 % of at
+least 1 g, a shift ends 0.3 s after the last exceedance). With a predictor, the closed loop of
+issue 9 (:func:`build_grasp_lift_diagram`). Rig, poses, placement, timeline and outcome:
+``urdf/ffa_hand/README.md``, "Grasp-and-lift rig".
 """
 
 from __future__ import annotations
@@ -76,7 +21,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -112,17 +57,23 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
+from workbench.core.quantity import REQUIRED, count, part, quantity, relation, validate, vector
 from workbench.devices.ffa_hand.diagram import (
     DIGIT_NAMES,
     FFAHandConfig,
     FFAHandHandles,
     add_ffa_hand,
+    taxel_segments,
     wire_ffa_hand,
 )
 from workbench.devices.ffa_hand.grip_labels import G0, label_grip_states
-from workbench.devices.ffa_hand.model import joint_names
-from workbench.devices.ffa_hand.params.actuator import segment_count
 from workbench.devices.ffa_hand.params.hand import DIGITS, FFAHandParams
+from workbench.devices.ffa_hand.rigs.seating import (
+    first_clear,
+    overlapping,
+    seat_fingers,
+    straighten,
+)
 from workbench.devices.ffa_hand.systems.grip_pressure_supervisor import SlipPressureSupervisor
 from workbench.devices.ffa_hand.systems.grip_state_estimator import GripStateEstimator
 from workbench.devices.ffa_hand.systems.object_imu import IMU_NOISE_STD, ObjectIMU
@@ -147,7 +98,7 @@ __all__ = [
 ]
 
 POSES = (1, 2, 3, 4)
-#: The digits each pose inflates (ASSUMPTION, module docstring "Poses"; as the objects of
+#: The digits each pose inflates (ASSUMPTION, README "Grasp-and-lift rig" "Poses"; as the objects of
 #: :mod:`workbench.devices.ffa_hand.params.objects`).
 POSE_DIGITS: dict[int, tuple[str, ...]] = {
     1: DIGIT_NAMES,
@@ -155,11 +106,11 @@ POSE_DIGITS: dict[int, tuple[str, ...]] = {
     3: ("thumb", "index"),
     4: DIGIT_NAMES,
 }
-#: R_WP of the side approach (every pose; module docstring).
+#: R_WP of the side approach (every pose; README "Grasp-and-lift rig").
 _R_WP_SIDE = RotationMatrix(np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]))
 #: [kg] carriage of the lift (ASSUMPTION: the UR5e's wrist flange + adapter).
 CARRIAGE_MASS = 1.0
-#: [N/m], [N s/m] the lift's PD gains (module docstring).
+#: [N/m], [N s/m] the lift's PD gains (README "Grasp-and-lift rig").
 LIFT_KP, LIFT_KD = 1e5, 700.0
 #: [s] ramp of the lift's task-clock rate when the closed loop pauses the lift (ASSUMPTION: from
 #: the peak rise speed 1.875 x 50 mm / 1 s = 94 mm/s to rest in 0.1 s is <= 0.94 m/s^2, ~0.1 g,
@@ -169,13 +120,14 @@ LIFT_PAUSE_RAMP = 0.1
 ON_SLIP = ("continue", "pause", "set_down")
 #: The label rule's settings (:func:`workbench.devices.ffa_hand.grip_labels.label_grip_states`):
 #: 000's 5 %
-#: threshold; the 1 g floor of its denominator (module docstring, "Outcome"); the fluctuation
+#: threshold; the 1 g floor of its denominator (README "Grasp-and-lift rig", "Outcome"); the
+#: fluctuation
 #: window [s] and count of its defaults.
 LABEL_THRESHOLD = 0.05
 LABEL_G_FLOOR = G0
 LABEL_WINDOW = 0.2
 LABEL_MIN_EXCEEDANCES = 3
-#: [s] a shift ends this long after the last exceedance (module docstring, "Outcome").
+#: [s] a shift ends this long after the last exceedance (README "Grasp-and-lift rig", "Outcome").
 LABEL_SETTLE_TIME = 0.3
 #: [s/m], [N/m] contact dissipation and the default point stiffness of a rigid object.
 OBJECT_DISSIPATION = 10.0
@@ -189,74 +141,122 @@ class GraspLiftConfig:
     Attributes:
         obj: the object as it stands on the table (frame O, z up; a per-trial ObjectSpec, e.g.
             :func:`workbench.devices.ffa_hand.params.objects.trial_spec`).
-        pose: 000 Fig. 7 pose 1..4 (module docstring, "Poses").
-        active_digits: the digits inflated; None: the pose's (:data:`POSE_DIGITS`).
+        pose: 000 Fig. 7 pose 1..4 (``urdf/ffa_hand/README.md``, "Grasp-and-lift rig").
+        active_digits: the digits inflated; None: the pose's (:data:`POSE_DIGITS`; resolved in
+            :attr:`digits`).
         supply_pressure: [Pa gauge] regulated supply (000: 50, 80, 120 kPa).
         seed: integer >= 0 (taxel and IMU noise).
         hand: the hand's parameters.
         time_step: [s] plant step.
         settle_time, hold_time, lift_time, hold_lifted_time: [s] the timeline.
         lift_height: [m] rise of the lift (000: 50 mm).
-        gap: [m] clearance of the seat (module docstring). drop_gap: [m] object above table.
+        gap: [m] clearance of the seat. drop_gap: [m] object above table.
         table_clearance: [m] the hand's lowest edge above the table.
         table_friction: Coulomb coefficient of the table (ASSUMPTION 0.5, laminate).
         success_fraction: fraction of the lift the object must rise to count as lifted.
         taxel_segment: the taxel arrays' segments (:class:`~workbench.devices.ffa_hand.diagram.
-            FFAHandConfig`; None: the default, the middle of each finger).
+            FFAHandConfig`; None: the default, the middle of each finger; resolved in
+            :attr:`taxel_segments`).
     """
 
-    obj: ObjectSpec
-    pose: int = 1
+    obj: ObjectSpec = part(ObjectSpec, default=REQUIRED, source="the trial")
+    pose: int = count(1, low=1, high=4, source="000 Fig. 7: four grasp poses")
     active_digits: tuple[str, ...] | None = None
-    supply_pressure: float = 120e3
-    seed: int = 0
-    hand: FFAHandParams = field(default_factory=FFAHandParams)
-    time_step: float = 1e-3
-    settle_time: float = 0.3
-    hold_time: float = 1.5
-    lift_time: float = 1.0
-    hold_lifted_time: float = 0.3
-    lift_height: float = 0.05
-    gap: float = 0.002
-    drop_gap: float = 0.0005
-    table_clearance: float = 0.005
-    table_friction: float = 0.5
-    success_fraction: float = 0.8
-    taxel_segment: tuple[int, ...] | None = None
+    supply_pressure: float = quantity(
+        120e3, unit="Pa", low=0.0, low_open=True,
+        source="000 §Data Collection Experiments: 50, 80 and 120 kPa (at most FFAParams."
+        "max_pressure)",
+    )  # fmt: skip
+    seed: int = count(0, low=0, high=2**63 - 1, source="the sweep's trial seed")
+    hand: FFAHandParams = part(FFAHandParams, source="FFAHandParams")
+    time_step: float = quantity(
+        1e-3, unit="s", low=0.0, high=2e-3, low_open=True,
+        source="ASSUMPTION: SAP at 1 ms (the chambers' update period)",
+    )  # fmt: skip
+    settle_time: float = quantity(
+        0.3, unit="s", low=0.0, low_open=True,
+        source="ASSUMPTION: the object settles on the table before the valves open",
+    )  # fmt: skip
+    hold_time: float = quantity(
+        1.5, unit="s", low=0.0, low_open=True,
+        source="000 §Data Collection Experiments: 'held on the table for 1.5 s'",
+    )  # fmt: skip
+    lift_time: float = quantity(
+        1.0, unit="s", low=0.0, low_open=True,
+        source="000 §Data Collection Experiments: 'lifted 50 mm above the table in 1 s'",
+    )  # fmt: skip
+    hold_lifted_time: float = quantity(
+        0.3, unit="s", low=0.0, low_open=True,
+        source="ASSUMPTION: a short hold lifted, where a slip shows",
+    )  # fmt: skip
+    lift_height: float = quantity(
+        0.05, unit="m", low=0.0, high=0.5,
+        source="000 §Data Collection Experiments: 'lifted 50 mm above the table'",
+    )  # fmt: skip
+    gap: float = quantity(
+        0.002, unit="m", low=0.0, high=0.5,
+        source="ASSUMPTION: 2 mm between the object and the palm face at placement",
+    )  # fmt: skip
+    drop_gap: float = quantity(
+        0.0005, unit="m", low=0.0, high=0.5,
+        source="ASSUMPTION: the object starts 0.5 mm above the table",
+    )  # fmt: skip
+    table_clearance: float = quantity(
+        0.005, unit="m", low=0.0, high=0.5,
+        source="ASSUMPTION: the hand's lowest edge 5 mm above the table",
+    )  # fmt: skip
+    table_friction: float = quantity(
+        0.5, unit="", low=0.0, high=3.0, source="ASSUMPTION: 0.5, laminate table"
+    )
+    success_fraction: float = quantity(
+        0.8, unit="", low=0.0, high=1.0, low_open=True,
+        source="ASSUMPTION: 0.8, the object came up with the hand and stayed",
+    )  # fmt: skip
+    taxel_segment: tuple[int, ...] | None = vector(
+        None, unit="", length=len(DIGITS), integer=True, low=1, optional=True,
+        source="None: the middle of each finger (FFAHandConfig)",
+    )  # fmt: skip
 
     def __post_init__(self) -> None:
-        if not isinstance(self.obj, ObjectSpec):
-            raise ValueError(f"obj = {self.obj!r} must be an ObjectSpec.")
-        if self.pose not in POSES:
-            raise ValueError(f"pose = {self.pose!r} must be one of {POSES} (000 Fig. 7).")
-        if self.active_digits is None:
-            object.__setattr__(self, "active_digits", POSE_DIGITS[self.pose])
-        # the hand's own checks (pressure range, digits, seed, taxel segments)
-        hand_config = FFAHandConfig(
+        validate(self)
+
+    @relation
+    def _digits_named(self) -> str | None:
+        """``active_digits`` (None: the pose's) names at least one digit."""
+        if self.active_digits is not None and not tuple(self.active_digits):
+            return f"active_digits = {self.active_digits!r} must name at least one digit."
+        return None
+
+    @relation
+    def _hand_accepts(self) -> str | None:
+        """The hand's own checks: pressure range, digits, seed, taxel segments."""
+        try:
+            self.hand_config()
+        except ValueError as err:
+            return f"the hand rejects this trial: {err}"
+        return None
+
+    def hand_config(self, **changes: Any) -> FFAHandConfig:
+        """The hand's :class:`~workbench.devices.ffa_hand.diagram.FFAHandConfig` of this trial
+        (``changes``: further fields of it)."""
+        return FFAHandConfig(
             params=self.hand,
-            supply_pressure=self.supply_pressure,
-            active_digits=tuple(self.active_digits),
+            supply_pressure=float(self.supply_pressure),
+            active_digits=self.digits,
             seed=self.seed,
             taxel_segment=self.taxel_segment,
+            **changes,
         )
-        object.__setattr__(self, "active_digits", tuple(self.active_digits))
-        object.__setattr__(self, "taxel_segment", hand_config.taxel_segments)
-        if not self.active_digits:
-            raise ValueError("active_digits must name at least one digit.")
-        if not (isinstance(self.time_step, float) and 0 < self.time_step <= 2e-3):
-            raise ValueError(f"time_step = {self.time_step!r} s must be in (0, 2e-3] s.")
-        for name in ("settle_time", "hold_time", "lift_time", "hold_lifted_time"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} = {v!r} s must be finite and > 0.")
-        for name in ("lift_height", "gap", "drop_gap", "table_clearance"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and 0 <= v <= 0.5):
-                raise ValueError(f"{name} = {v!r} m must be in [0, 0.5] m.")
-        if not (0 <= self.table_friction <= 3):
-            raise ValueError(f"table_friction = {self.table_friction!r} must be in [0, 3].")
-        if not (0 < self.success_fraction <= 1):
-            raise ValueError(f"success_fraction = {self.success_fraction!r} must be in (0, 1].")
+
+    @property
+    def digits(self) -> tuple[str, ...]:
+        """The inflated digits: ``active_digits``, or the pose's (:data:`POSE_DIGITS`)."""
+        return POSE_DIGITS[self.pose] if self.active_digits is None else tuple(self.active_digits)
+
+    @property
+    def taxel_segments(self) -> tuple[int, ...]:
+        """The 1-based proximal segment of each finger's taxel array, thumb .. little."""
+        return taxel_segments(self.hand, self.taxel_segment)
 
     @property
     def lift_start(self) -> float:
@@ -288,7 +288,7 @@ def _half_extents(obj: ObjectSpec) -> np.ndarray:
 
 
 def placement(config: GraspLiftConfig) -> tuple[RigidTransform, RigidTransform]:
-    """(X_WP of the palm at the start, X_WO of the object at the start): module docstring."""
+    """(X_WP of the palm, X_WO of the object at the start): README "Grasp-and-lift rig"."""
     p = config.hand
     e_W = _half_extents(config.obj)  # O is aligned with W (the object stands as specified)
     X_WO = RigidTransform([0.0, 0.0, e_W[2] + config.drop_gap])
@@ -296,8 +296,8 @@ def placement(config: GraspLiftConfig) -> tuple[RigidTransform, RigidTransform]:
     e_P = np.abs(R_WP.matrix().T) @ e_W  # half extents along P's axes
     mounts = {m.digit: m for m in p.mounts()}
     y_c = 0.0
-    if len(config.active_digits) < len(DIGITS):  # between the pinching digits, thumb included
-        y_c = float(np.mean([mounts[d].position[1] for d in config.active_digits]))
+    if len(config.digits) < len(DIGITS):  # between the pinching digits, thumb included
+        y_c = float(np.mean([mounts[d].position[1] for d in config.digits]))
     # against the palm face, its distal face flush with the palm's distal edge
     p_PO = np.array([p.palm_thickness / 2 + config.gap + e_P[0], y_c, p.palm_length - e_P[2]])
     p_WP = X_WO.translation() - R_WP.multiply(p_PO)
@@ -340,6 +340,107 @@ def _add_table(plant: MultibodyPlant, friction: float) -> None:
     )
 
 
+def _add_lift(plant: MultibodyPlant) -> tuple[ModelInstanceIndex, Body, PrismaticJoint]:
+    """The lift (README "Grasp-and-lift rig"): a carriage on a PD-held prismatic joint along
+    world z. Returns (its instance, the carriage, the joint)."""
+    lift = plant.AddModelInstance("lift")
+    carriage = plant.AddRigidBody(
+        "carriage",
+        lift,
+        SpatialInertia(CARRIAGE_MASS, np.zeros(3), UnitInertia.SolidBox(*[0.05] * 3)),
+    )
+    joint = plant.AddJoint(
+        PrismaticJoint(
+            "lift_z",
+            plant.world_frame(),
+            carriage.body_frame(),
+            [0.0, 0.0, 1.0],
+        )
+    )
+    actuator = plant.AddJointActuator("lift_z_actuator", joint)
+    actuator.set_controller_gains(PdControllerGains(p=LIFT_KP, d=LIFT_KD))
+    return lift, carriage, joint
+
+
+def _wire_feedback(
+    builder: DiagramBuilder,
+    handles: FFAHandHandles,
+    predictor: Callable[[np.ndarray], np.ndarray],
+    supervisor: Mapping[str, Any] | None,
+) -> tuple[SlipPressureSupervisor, dict[str, Any]]:
+    """Taxels -> GripStateEstimator -> SlipPressureSupervisor -> the supply's set point.
+    Returns (the supervisor, its logged ports)."""
+    estimator = builder.AddSystem(GripStateEstimator(predictor))
+    slip_supervisor = builder.AddSystem(SlipPressureSupervisor(**dict(supervisor or {})))
+    builder.Connect(handles.taxel_voltage, estimator.get_taxel_voltage_input_port())
+    builder.Connect(
+        estimator.get_grip_state_output_port(), slip_supervisor.get_grip_state_input_port()
+    )
+    assert handles.supply_pressure is not None
+    builder.Connect(slip_supervisor.get_supply_pressure_output_port(), handles.supply_pressure)
+    return slip_supervisor, {
+        "grip_state": estimator.get_grip_state_output_port(),
+        "supply_set_point": slip_supervisor.get_supply_pressure_output_port(),
+    }
+
+
+def _wire_lift(
+    builder: DiagramBuilder,
+    plant: MultibodyPlant,
+    lift: ModelInstanceIndex,
+    cfg: GraspLiftConfig,
+    z0: float,
+    on_slip: str,
+    slip_supervisor: SlipPressureSupervisor | None,
+    feedback: dict[str, Any],
+) -> None:
+    """The lift's reference (a minimum-jerk rise from ``z0`` [m], on a pausable task clock
+    unless ``on_slip`` is "continue"; its "task_time" port into ``feedback``) and the
+    carriage's and hand's weight as feed-forward."""
+    rise = min_jerk_quintic([z0], [z0 + cfg.lift_height], cfg.lift_time, t0=cfg.lift_start)
+    if on_slip != "continue":
+        assert slip_supervisor is not None
+        clock = builder.AddSystem(
+            PausableTrajectory(
+                rise.trajectory,
+                ramp_time=LIFT_PAUSE_RAMP,
+                period=cfg.time_step,
+                rewind=on_slip == "set_down",
+            )
+        )
+        builder.Connect(slip_supervisor.get_hold_lift_output_port(), clock.get_hold_input_port())
+        lift_reference = clock.get_state_output_port()
+        feedback["task_time"] = clock.get_task_time_output_port()
+    else:
+        source = builder.AddSystem(TrajectorySource(rise.trajectory, output_derivative_order=1))
+        lift_reference = source.get_output_port()
+    builder.Connect(lift_reference, plant.get_desired_state_input_port(lift))
+    g = float(-plant.gravity_field().gravity_vector()[2])
+    feedforward = (CARRIAGE_MASS + cfg.hand.total_mass) * g
+    builder.Connect(
+        builder.AddSystem(ConstantVectorSource([feedforward])).get_output_port(),
+        plant.get_actuation_input_port(lift),
+    )
+
+
+def _add_imu(builder: DiagramBuilder, plant: MultibodyPlant, body: Body, seed: int) -> ObjectIMU:
+    """The object's IMU, its noise a stream apart from the taxels' (:func:`imu_seed`)."""
+    imu = builder.AddSystem(
+        ObjectIMU(
+            body.index(),
+            plant.gravity_field().gravity_vector(),
+            noise_std=IMU_NOISE_STD,
+            seed=imu_seed(seed),  # a stream apart from the taxels'
+        )
+    )
+    builder.Connect(plant.get_body_poses_output_port(), imu.get_body_poses_input_port())
+    builder.Connect(
+        plant.get_body_spatial_velocities_output_port(),
+        imu.get_body_spatial_velocities_input_port(),
+    )
+    return imu
+
+
 def build_grasp_lift_diagram(
     config: GraspLiftConfig,
     meshcat: Meshcat | None = None,
@@ -347,7 +448,7 @@ def build_grasp_lift_diagram(
     supervisor: Mapping[str, Any] | None = None,
     on_slip: str = "continue",
 ) -> GraspLiftDiagram:
-    """The trial's diagram (module docstring); fingers at their default rest curl (see
+    """The trial's diagram (README "Grasp-and-lift rig"); fingers at their default rest curl (see
     :func:`seat` for the seat).
 
     With a ``predictor`` ((50, 20) taxel window [V] -> (3) probabilities), the closed loop of
@@ -379,22 +480,7 @@ def build_grasp_lift_diagram(
     )
     _add_table(plant, cfg.table_friction)
     X_WP, X_WO = placement(cfg)
-    lift = plant.AddModelInstance("lift")
-    carriage = plant.AddRigidBody(
-        "carriage",
-        lift,
-        SpatialInertia(CARRIAGE_MASS, np.zeros(3), UnitInertia.SolidBox(*[0.05] * 3)),
-    )
-    joint = plant.AddJoint(
-        PrismaticJoint(
-            "lift_z",
-            plant.world_frame(),
-            carriage.body_frame(),
-            [0.0, 0.0, 1.0],
-        )
-    )
-    actuator = plant.AddJointActuator("lift_z_actuator", joint)
-    actuator.set_controller_gains(PdControllerGains(p=LIFT_KP, d=LIFT_KD))
+    lift, carriage, joint = _add_lift(plant)
     hand_instance = add_ffa_hand(
         plant,
         carriage.body_frame(),
@@ -408,68 +494,14 @@ def build_grasp_lift_diagram(
     )
     plant.Finalize()
     joint.set_default_translation(float(X_WP.translation()[2]))
-    hand_cfg = FFAHandConfig(
-        params=cfg.hand,
-        supply_pressure=float(cfg.supply_pressure),
-        active_digits=cfg.active_digits,
-        inflate_time=cfg.settle_time,
-        seed=cfg.seed,
-        taxel_segment=cfg.taxel_segment,
-        supply_input=predictor is not None,
-    )
+    hand_cfg = cfg.hand_config(inflate_time=cfg.settle_time, supply_input=predictor is not None)
     handles = wire_ffa_hand(builder, plant, hand_instance, hand_cfg)
-    feedback = {}
+    slip_supervisor, feedback = None, {}
     if predictor is not None:
-        estimator = builder.AddSystem(GripStateEstimator(predictor))
-        slip_supervisor = builder.AddSystem(SlipPressureSupervisor(**dict(supervisor or {})))
-        builder.Connect(handles.taxel_voltage, estimator.get_taxel_voltage_input_port())
-        builder.Connect(
-            estimator.get_grip_state_output_port(), slip_supervisor.get_grip_state_input_port()
-        )
-        assert handles.supply_pressure is not None
-        builder.Connect(slip_supervisor.get_supply_pressure_output_port(), handles.supply_pressure)
-        feedback = {
-            "grip_state": estimator.get_grip_state_output_port(),
-            "supply_set_point": slip_supervisor.get_supply_pressure_output_port(),
-        }
-
-    z0 = float(X_WP.translation()[2])
-    rise = min_jerk_quintic([z0], [z0 + cfg.lift_height], cfg.lift_time, t0=cfg.lift_start)
-    if on_slip != "continue":
-        clock = builder.AddSystem(
-            PausableTrajectory(
-                rise.trajectory,
-                ramp_time=LIFT_PAUSE_RAMP,
-                period=cfg.time_step,
-                rewind=on_slip == "set_down",
-            )
-        )
-        builder.Connect(slip_supervisor.get_hold_lift_output_port(), clock.get_hold_input_port())
-        lift_reference = clock.get_state_output_port()
-        feedback["task_time"] = clock.get_task_time_output_port()
-    else:
-        source = builder.AddSystem(TrajectorySource(rise.trajectory, output_derivative_order=1))
-        lift_reference = source.get_output_port()
-    builder.Connect(lift_reference, plant.get_desired_state_input_port(lift))
-    g = float(-plant.gravity_field().gravity_vector()[2])
-    feedforward = (CARRIAGE_MASS + cfg.hand.total_mass) * g
-    builder.Connect(
-        builder.AddSystem(ConstantVectorSource([feedforward])).get_output_port(),
-        plant.get_actuation_input_port(lift),
-    )
-    imu = builder.AddSystem(
-        ObjectIMU(
-            obj_body.index(),
-            plant.gravity_field().gravity_vector(),
-            noise_std=IMU_NOISE_STD,
-            seed=imu_seed(cfg.seed),  # a stream apart from the taxels'
-        )
-    )
-    builder.Connect(plant.get_body_poses_output_port(), imu.get_body_poses_input_port())
-    builder.Connect(
-        plant.get_body_spatial_velocities_output_port(),
-        imu.get_body_spatial_velocities_input_port(),
-    )
+        slip_supervisor, feedback = _wire_feedback(builder, handles, predictor, supervisor)
+    _wire_lift(builder, plant, lift, cfg, float(X_WP.translation()[2]), on_slip, slip_supervisor,
+               feedback)  # fmt: skip
+    imu = _add_imu(builder, plant, obj_body, cfg.seed)
     period = 0.01
     loggers = {
         "taxel_voltage": LogVectorOutput(handles.taxel_voltage, builder, period),
@@ -498,31 +530,13 @@ def build_grasp_lift_diagram(
     )
 
 
-def _penetrates(
-    plant: MultibodyPlant, plant_context, bodies: set[int], others: set[int] | None = None
-) -> bool:
-    """True if a collision geometry of ``bodies`` overlaps one of another body (of ``others``
-    if given)."""
-    query = plant.get_geometry_query_input_port().Eval(plant_context)
-    inspector = query.inspector()
-    for pair in query.ComputePointPairPenetration():
-        a = int(plant.GetBodyFromFrameId(inspector.GetFrameId(pair.id_A)).index())
-        b = int(plant.GetBodyFromFrameId(inspector.GetFrameId(pair.id_B)).index())
-        if (a in bodies) == (b in bodies):
-            continue
-        other = b if a in bodies else a
-        if others is None or other in others:
-            return True
-    return False
-
-
 #: [m] step of the seat's search, its largest slide along the palm's long axis, and how far it
 #: may move the object out from the palm face.
 SEAT_STEP, SEAT_MAX_SHIFT, SEAT_MAX_DEPTH = 0.002, 0.06, 0.04
 
 
 def seat(built: GraspLiftDiagram, context, iterations: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    """Seat the object and the fingers in ``context`` (module docstring, "Placement").
+    """Seat the object and the fingers in ``context`` (``urdf/ffa_hand/README.md``, "Seating").
 
     1. With every joint straight (q = 0), move the object on the table by the shortest move on
        a SEAT_STEP grid, out from the palm face (world +x = x_P, up to SEAT_MAX_DEPTH) and along
@@ -530,8 +544,9 @@ def seat(built: GraspLiftDiagram, context, iterations: int = 12) -> tuple[np.nda
        fingers leave more room further out); RuntimeError if none does (the object does not
        fit between the thumb and the fingers).
     2. Thumb to little, each finger at the largest uniform curl <= theta_0 that overlaps
-       neither the object, the table nor a finger already seated (bisection; the fingers not
-       yet seated are straight). RuntimeError if the straight finger itself overlaps.
+       neither the object, the table nor a finger already seated
+       (:func:`~workbench.devices.ffa_hand.rigs.seating.seat_fingers`); RuntimeError if the
+       straight finger itself overlaps.
 
     Returns ((5) start curls [rad/segment], thumb .. little; (2) the object's move [m] along
     world x (out from the palm) and y (along it)).
@@ -539,14 +554,9 @@ def seat(built: GraspLiftDiagram, context, iterations: int = 12) -> tuple[np.nda
     plant = built.plant
     cfg = built.config
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    theta0 = cfg.hand.ffa.calibration().rest_angle
-    names = joint_names(cfg.hand)
-    joints = [plant.GetJointByName(j, built.hand.instance) for j in names]
-    for j in joints:
-        j.set_angle(plant_context, 0.0)
+    joints = straighten(plant, plant_context, cfg.hand, built.hand.instance)
     hand = {int(i) for i in plant.GetBodyIndices(built.hand.instance)}
     obj = {int(built.object_body.index())}
-    moved = None
     slides = round(SEAT_MAX_SHIFT / SEAT_STEP)
     depths = round(SEAT_MAX_DEPTH / SEAT_STEP)
     # candidates by the length of the move, then out-from-the-palm first, then +y first
@@ -554,53 +564,23 @@ def seat(built: GraspLiftDiagram, context, iterations: int = 12) -> tuple[np.nda
         ((i, k) for i in range(depths + 1) for k in range(-slides, slides + 1)),
         key=lambda c: (c[0] ** 2 + c[1] ** 2, c[0], -c[1]),
     )
-    for i, k in candidates:
-        d = np.array([i * SEAT_STEP, k * SEAT_STEP, 0.0])
+
+    def place(move: tuple[int, int]) -> None:
+        d = np.array([move[0] * SEAT_STEP, move[1] * SEAT_STEP, 0.0])
         X = RigidTransform(built.X_WO.rotation(), built.X_WO.translation() + d)
         plant.SetFreeBodyPose(plant_context, built.object_body, X)
-        if not _penetrates(plant, plant_context, obj, hand):
-            moved = d[:2]
-            break
-    if moved is None:
+
+    move = first_clear(candidates, place, lambda: not overlapping(plant, plant_context, obj, hand))
+    if move is None:
         raise RuntimeError(
             f"{cfg.obj.name!r} (pose {cfg.pose}, size {cfg.obj.size} m) overlaps the straight "
             f"hand at every move up to {SEAT_MAX_DEPTH * 1e3:g} mm out from the palm and "
             f"+-{SEAT_MAX_SHIFT * 1e3:g} mm along it: it does not fit between the thumb and "
             "the fingers."
         )
-    start = 0
-    seats = np.zeros(len(DIGITS))
-    for f, (_, key) in enumerate(DIGITS):
-        n = segment_count(cfg.hand.ffa, key)
-        finger = joints[start : start + n]
-        start += n
-        bodies = {int(j.child_body().index()) for j in finger}
-
-        def set_all(q: float, finger=finger) -> None:
-            for j in finger:
-                j.set_angle(plant_context, q)
-
-        set_all(theta0)
-        if not _penetrates(plant, plant_context, bodies):
-            seats[f] = theta0
-            continue
-        set_all(0.0)
-        if _penetrates(plant, plant_context, bodies):
-            raise RuntimeError(
-                f"{DIGITS[f][0]}: the straight finger overlaps the object, the table or another "
-                f"finger after the object's move; {cfg.obj.name!r} (pose {cfg.pose}) has no seat."
-            )
-        lo, hi = 0.0, theta0
-        for _ in range(iterations):
-            mid = 0.5 * (lo + hi)
-            set_all(mid)
-            if _penetrates(plant, plant_context, bodies):
-                hi = mid
-            else:
-                lo = mid
-        set_all(lo)
-        seats[f] = lo
-    return seats, moved
+    what = f"{cfg.obj.name!r} (pose {cfg.pose})"
+    seats = seat_fingers(plant, plant_context, joints, cfg.hand, iterations, seated=what)
+    return seats, np.array([move[0] * SEAT_STEP, move[1] * SEAT_STEP])
 
 
 @dataclass(frozen=True)
@@ -661,7 +641,7 @@ def run_grasp_lift(
     supervisor: Mapping[str, Any] | None = None,
     on_slip: str = "continue",
 ) -> GraspLiftResult:
-    """Simulate one trial (module docstring) and return its recording and outcome; with a
+    """Simulate one trial (README "Grasp-and-lift rig") and return its recording and outcome; with a
     ``predictor``, in the closed loop of :func:`build_grasp_lift_diagram` (``supervisor``:
     the SlipPressureSupervisor's keyword arguments; ``on_slip``: what the arm does on a step).
     A trial whose lift was paused or set down runs until its task clock reaches the nominal end
@@ -758,8 +738,7 @@ def grasp_lift_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]:
 
     params: {"object": 1..20, "pressure_kpa": p, "trial": i} for an object of
     :mod:`workbench.devices.ffa_hand.params.objects` (its per-trial shape drawn from ``seed``),
-    optionally
-    with "taxel_segment": [k_thumb, .., k_little] (another sensor layout), or with
+    optionally with "taxel_segment": [k_thumb, .., k_little] (another sensor layout), or with
     "object_spec": the fields of an :class:`~workbench.physics.objects.ObjectSpec` and "pose"
     1..4 for an object of your own ("object" is then just its number in the dataset).
     """
@@ -799,6 +778,6 @@ def grasp_lift_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]:
         "seat": r.seat.tolist(),
         "object_shift": r.object_shift.tolist(),
         "object_size": list(cfg.obj.size),
-        "taxel_segment": list(cfg.taxel_segment),
+        "taxel_segment": list(cfg.taxel_segments),
         "wall_time": r.wall_time,
     }

@@ -1,110 +1,19 @@
 """Pull tests of the five-FFA hand (000 §Characterization, Fig. 3G/H; §Performance, Fig. 8C/D).
 
-**The paper's test.** "The test cylinder was positioned at the palm of the hand and the FFAs were
-pressurized to 120 kPa to fully enclose the cylinder. The cylinder was then pulled upward at a
-fixed velocity of 8 mm/s", as the single-FFA pull test
-(:mod:`workbench.devices.ffa_hand.rigs.finger_pull`): the
-force at the point of release is the maximum resistive grip force. Two grip conditions, (i)
-vertical (Fig. 3G; 50 mm: 26.53 +- 0.87 N) and (ii) horizontal (Fig. 3H; 50 mm: 6.2 +- 0.38 N,
-75 mm: 7.1 +- 0.58 N) (:data:`PAPER_HAND_FORCE`). The Fig. 3 captions are not in the text: the
-geometry below is our reading (ASSUMPTIONs).
+"The test cylinder was positioned at the palm of the hand and the FFAs were pressurized to
+120 kPa to fully enclose the cylinder. The cylinder was then pulled upward at a fixed velocity of
+8 mm/s": the force at the release is the maximum resistive grip force, for a vertical (Fig. 3G;
+50 mm: 26.53 +- 0.87 N) and a horizontal grip (Fig. 3H; 50 mm: 6.2 +- 0.38 N, 75 mm: 7.1 +-
+0.58 N) (:data:`PAPER_HAND_FORCE`). The cylinder lies against the palm face across the fingers
+(:func:`nominal_position`, then :func:`seat`); the vertical grip pulls it along its axis
+(friction-limited), the horizontal one along the palm normal, out of the digits' wrap
+(:data:`GRIP_PULL`, ASSUMPTIONs: 000's Fig. 3 captions are not in the text). The crosshead,
+the load cell and the release rule are :mod:`.crosshead`'s; every hand-cylinder contact uses
+the single-FFA calibrated ``FFAParams.pull_friction``, so the hand forces are held-out
+predictions.
 
-**Geometry** (palm frame P of :mod:`workbench.devices.ffa_hand.params.hand`: +z wrist -> finger
-bases, +x the
-palm normal, +y toward the index). In both grips the cylinder's axis lies along y_P, across the
-palm and parallel to every finger's (and the opposed thumb's) joint axes, so that all five
-digits wrap it in their bending planes, and it rests against the palm face:
-
-* centre x_P = t/2 + ``clearance`` + r (t the palm thickness), y_P = 0 (centred on the finger
-  stack), z_P = L - r (its distal side flush with the palm's distal edge, under the pitched
-  finger roots, as :func:`workbench.devices.ffa_hand.rigs.grasp_lift.placement`), then slid along
-  z_P by the
-  smallest multiple of :data:`SEAT_STEP`, alternating sides, that clears the *straight* hand
-  (every joint at 0) by ``clearance`` (:func:`workbench.devices.ffa_hand.rigs.grasp_lift.seat`'s
-  rule; the
-  thumb at the wrist and the pitched fingers bound the opening: 50 mm stays at z_P = 65 mm,
-  75 mm moves up to clear the thumb). Each digit then starts at the largest uniform curl <= its
-  rest curl theta_0 that overlaps nothing (bisection), so the 0 kPa curl preloads the cylinder
-  without an initial overlap.
-* (i) **vertical grip** (ASSUMPTION): the cylinder is pulled along its own axis, +y_P (toward
-  the index): the hand holds a vertical bar in its fist and the grip is friction-limited. The
-  rigid-segment fingers have no compliance along their joint axes, so the cylinder slides
-  through every contact from the first millimetre and the load cell reads
-  sum_i mu N_i (the regularised Coulomb force of SAP), falling finger by finger as the trailing
-  end passes them.
-* (ii) **horizontal grip** (ASSUMPTION): the cylinder is pulled across its axis, along the palm
-  normal +x_P, out of the fingers' and thumb's wrap (a horizontal bar lifted out of a palm-up
-  hand): the folds over it must open to let it out, as in the single-FFA test.
-
-The cylinder is ``cylinder_length`` = 160 mm long (ASSUMPTION: longer than the 136 mm palm, so it
-spans all four fingers; not printed) and rigid (point stiffness ``contact_stiffness`` = 2e4 N/m,
-as the single-FFA rig). It sits on a crosshead: a PrismaticJoint along the pull from a fixture
-frame (whose pose in the world carries the seat), driven by a PD JointActuator (Kp = 1e5 N/m,
-critical damping; implicit under SAP) following
-:class:`~workbench.physics.crosshead.CrossheadTrajectory`; the actuator effort is the load-cell
-force (positive pulling). The hand's palm is welded to the world, oriented so that the pull is
-world +z ("upward"). Gravity is off, as in the single-FFA rig (the bending law is calibrated on
-photographs that include the sag, the real load cell is zeroed with the cylinder hanging).
-
-**Pneumatics.** :func:`workbench.devices.ffa_hand.diagram.wire_ffa_hand`: a regulated supply at the
-test
-pressure, every digit's inlet open from t = 0 (the chamber rises to the supply pressure in
-~0.2 s, no pressure loop and no safe limit, unlike the single-FFA rig's 113.6 kPa cut); at 0 kPa
-no valve opens and the digits stay vented at their rest curl. The crosshead holds for
-``inflate_time`` = 1 s, then moves at 8 mm/s.
-
-**Friction** (the one parameter that decides these forces). Every hand-cylinder contact (folds,
-taxel pads, palm) uses ``FFAParams.pull_friction`` (1.004), the fabric-on-test-cylinder
-coefficient **calibrated on the single-FFA point** (6.05 N at 120 kPa, :mod:`workbench.rigs.
-ffa_pull`), on both sides of each pair so that Drake's combination equals it; the hand's own
-``FFAParams.friction`` (0.6) and ``palm_friction`` are replaced in this rig only. Nothing is
-fitted to the hand's forces: **6.2, 7.1 and 26.53 N are held-out predictions.** Like the
-calibration, the forces belong to the 0.5 ms SAP step (``time_step``): a coarser step gives a
-smaller force (single FFA: -11 % at 1 ms).
-
-**Release** (as :mod:`workbench.devices.ffa_hand.rigs.finger_pull`). The cylinder is *free of the
-hand* when it has had
-no hand contact over the last ``exit_travel`` = 5 mm of travel (checked every ``check_travel`` = 0.5
-mm: a hand-cylinder normal force above 1 mN, or a load-cell reading above :data:`LOAD_THRESHOLD` =
-10 mN after the first millimetre; the many point contacts of the hand chatter, so an instant without
-contact at a check does not mean the cylinder is free, and with gravity off and the crosshead at
-constant speed nothing but hand contact loads the load cell) and its trailing surface along the pull
-(x_P - r horizontally, y_P - length/2 vertically) is beyond the farthest corner of every hand box
-along the pull. The maximum resistive grip force is the peak load-cell force up to the last contact
-(``peak_force``; ``extension_at_peak``, ``release_extension``). A hand that never touches releases
-nothing: ``released`` False. The test also stops at ``max_extension`` or above ``force_limit``
-(``limit_reached``).
-
-**Result against 000 Fig. 8C-D** (120 kPa, default rig: 0.5 ms, 8 mm/s; every digit's chamber
-at 120.0 kPa at the pull start and at the peak):
-
-=================  ========  =======  =============  ============================
-case               peak (N)  at (mm)  paper (N)      grip normal before pull (N)
-=================  ========  =======  =============  ============================
-horizontal, 50 mm  45.0      6.2      6.2 +- 0.38    3.3
-horizontal, 75 mm  40.1      32.0     7.1 +- 0.58    23.1
-vertical, 50 mm    3.80      28.0     26.53 +- 0.87  3.4
-=================  ========  =======  =============  ============================
-
-Every value **disagrees**, and so does the ordering (vertical > horizontal in 000). The seated
-50 mm cylinder is squeezed with only ~3.4 N (mostly the opposed thumb: the fingers' inflated curl
-is ~90 mm across and barely reaches it), so the friction-limited axial pull gives mu N ~ 3.4-3.8
-N; pulled across its axis, the five digits wrapped over it must be pushed open, each like the
-single-FFA test (6 N) and more (several digits, the thumb opposing), ~40-45 N. The reverse
-reading of Fig. 3G/H (000 calls the single-FFA out-of-the-curl test the "vertical" resistive
-grip force) would compare 45.0 N with 26.53 N and 3.8 N with 6.2 N: the paper's ordering,
-within a factor of 2; :data:`GRIP_PULL` is the one place to change for it. At 0 kPa (vented,
-rest curl) the horizontal 50 mm pull still needs 11.3 N (1 ms, 16 mm/s): the 112 deg rest curl
-of a finger pitched 45 deg hooks the cylinder.
-
-**Timing** (this machine, 2 cores, shared with other jobs; 60-100 s per test under load 6): one
-test simulates 1 s of inflation plus the travel to the end (horizontal ~120 mm, vertical ~150 mm:
-the cylinder slides its length through the fist) at ~1.7-2.7 s wall per simulated second:
-horizontal 50 mm 27 s, vertical 50 mm ~50 s at the default 0.5 ms / 8 mm/s (the < 20 s aim is not
-met); 10.5 s (horizontal) and ~15 s (vertical) at 1 ms / 16 mm/s / 0.5 s inflation. About 1.4 s per
-simulated second is SAP at 0.5 ms and ~1 s the Python
-:class:`~workbench.physics.pneumatic_chamber.PneumaticChambers` update (1 kHz, 4 sub-steps), which
-runs whatever the plant step.
+Geometry, grips, pneumatics, friction, release, the result table against Fig. 8C-D (every value
+disagrees) and the timing: ``urdf/ffa_hand/README.md``, "Hand pull tests".
 """
 
 from __future__ import annotations
@@ -113,40 +22,20 @@ import dataclasses
 import math
 import time as _time
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydrake.geometry import (
-    AddContactMaterial,
-    Box,
-    Cylinder,
-    Meshcat,
-    MeshcatVisualizer,
-    ProximityProperties,
-    SceneGraph,
-)
+from pydrake.geometry import Box, Meshcat, MeshcatVisualizer, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    CoulombFriction,
-    MultibodyPlant,
-    MultibodyPlantConfig,
-)
-from pydrake.multibody.tree import (
-    Body,
-    FixedOffsetFrame,
-    ModelInstanceIndex,
-    PdControllerGains,
-    PrismaticJoint,
-    SpatialInertia,
-    UnitInertia,
-)
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import Body, FixedOffsetFrame, ModelInstanceIndex, PrismaticJoint
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 
 from workbench.core.arrays import readonly
+from workbench.core.quantity import part, quantity, relation
 from workbench.devices.ffa_hand.diagram import (
     DIGIT_NAMES,
     FFAHandConfig,
@@ -154,11 +43,23 @@ from workbench.devices.ffa_hand.diagram import (
     add_ffa_hand,
     wire_ffa_hand,
 )
-from workbench.devices.ffa_hand.model import joint_names
-from workbench.devices.ffa_hand.params.actuator import segment_count
-from workbench.devices.ffa_hand.params.hand import DIGITS, FFAHandParams
-from workbench.devices.ffa_hand.rigs.finger_pull import contact_normal_force
-from workbench.physics.crosshead import CrossheadTrajectory
+from workbench.devices.ffa_hand.params.hand import FFAHandParams
+from workbench.devices.ffa_hand.rigs.crosshead import (
+    PULL_SPEED,
+    CrossheadPullConfig,
+    CrossheadPullResult,
+    add_crosshead_cylinder,
+    connect_crosshead,
+    force_curve,
+    pull_until_free,
+    read_pull,
+)
+from workbench.devices.ffa_hand.rigs.seating import (
+    first_clear,
+    overlapping,
+    seat_fingers,
+    straighten,
+)
 
 __all__ = [
     "GRIPS",
@@ -180,10 +81,9 @@ __all__ = [
 
 #: The two grip conditions of 000 Fig. 3G (vertical) and 3H (horizontal).
 GRIPS: tuple[str, ...] = ("vertical", "horizontal")
-#: ASSUMPTION (module docstring): each grip's pull relative to the cylinder's axis, "axial"
+#: ASSUMPTION (README "Hand pull tests"): each grip's pull relative to the cylinder's axis, "axial"
 #: (along it, friction-limited) or "transverse" (across it, out of the digits' wrap).
 GRIP_PULL: dict[str, str] = {"vertical": "axial", "horizontal": "transverse"}
-PULL_SPEED = 8e-3  # [m/s] 000 §Characterization: "pulled upward at a fixed velocity of 8 mm/s"
 TEST_PRESSURE = 120e3  # [Pa] 000 §Characterization: "the FFAs were pressurized to 120 kPa"
 #: (grip, diameter [m]) -> (mean, spread) [N], 000 §Performance (Fig. 8C, 8D), at 120 kPa.
 PAPER_HAND_FORCE: dict[tuple[str, float], tuple[float, float]] = {
@@ -193,12 +93,9 @@ PAPER_HAND_FORCE: dict[tuple[str, float], tuple[float, float]] = {
 }
 #: [m] step and largest slide of the cylinder along z_P when seating it (as ffa_grasp_lift).
 SEAT_STEP, SEAT_MAX_SHIFT = 0.002, 0.06
-#: [N] a contact normal force above this counts as touching (as ffa_pull).
-CONTACT_THRESHOLD = 1e-3
 #: [N] a load-cell reading above this also counts as touching, once the crosshead has travelled
-#: _LOAD_CHECK_START [m] (past the PD's start transient, ~5 ms): module docstring, "Release".
+#: 1 mm (:func:`~workbench.devices.ffa_hand.rigs.crosshead.pull_until_free`).
 LOAD_THRESHOLD = 0.01
-_LOAD_CHECK_START = 1e-3
 _HAND_HEIGHT = 0.3  # [m] height of the palm origin above the world origin (immaterial)
 #: R_WP per pull: the pull direction (x_P transverse, y_P axial) is world +z.
 _R_WP = {
@@ -244,80 +141,50 @@ def _check_number(name: str, value: object, unit: str, low: float, high: float,
 
 
 @dataclass(frozen=True)
-class HandPullConfig:
-    """The virtual hand pull rig (SI units; module docstring for every ASSUMPTION).
+class HandPullConfig(CrossheadPullConfig):
+    """The virtual hand pull rig (SI units): the crosshead test of
+    :class:`~workbench.devices.ffa_hand.rigs.crosshead.CrossheadPullConfig` on the hand, with
+    its own cylinder length, clearance, limits and step.
 
     Attributes:
         hand: the hand (:class:`~workbench.devices.ffa_hand.params.hand.FFAHandParams`); its
-        ``ffa``'s
-            ``pull_friction`` is the hand-cylinder coefficient.
-        speed: [m/s] crosshead speed in (0, 0.1] (8 mm/s, 000).
-        inflate_time: [s] > 0, inflation at a fixed cylinder before the pull starts.
+            ``ffa``'s ``pull_friction`` is the hand-cylinder coefficient.
         cylinder_length: [m] along y_P (ASSUMPTION 160 mm > the 136 mm palm).
-        cylinder_mass: [kg] (ASSUMPTION 0.1 kg; gravity off, only its inertia matters).
-        clearance: [m] >= 0, gap to the palm face and to the straight hand at the seat.
-        crosshead_stiffness: [N/m] Kp of the crosshead PD actuator; crosshead_damping [N s/m]
-            its Kd (None: critical for the cylinder mass).
-        contact_stiffness: [N/m] point stiffness of the cylinder surface (as ffa_pull).
-        force_limit: [N] the test stops above this load (a jammed hand).
-        exit_travel: [m] no contact over this extension after the last contact: released.
-        max_extension: [m] the test stops after this crosshead travel.
-        check_travel: [m] crosshead travel between contact checks.
+        clearance: [m] gap to the palm face and to the straight hand at the seat.
         time_step: [s] plant (SAP) step (0.5 ms: the step ``pull_friction`` was calibrated at).
-        log_period: [s] load-cell and chamber sampling period.
-        seed: integer >= 0 (the taxels' noise; the test's forces do not depend on it).
     """
 
-    hand: FFAHandParams = field(default_factory=FFAHandParams)
-    speed: float = PULL_SPEED
-    inflate_time: float = 1.0
-    cylinder_length: float = 0.16
-    cylinder_mass: float = 0.1
-    clearance: float = 2e-3
-    crosshead_stiffness: float = 1e5
-    crosshead_damping: float | None = None
-    contact_stiffness: float = 2e4
-    force_limit: float = 200.0
-    exit_travel: float = 5e-3
-    max_extension: float = 0.25
-    check_travel: float = 0.5e-3
-    time_step: float = 0.5e-3
-    log_period: float = 5e-3
-    seed: int = 0
+    cylinder_length: float = quantity(
+        0.16, unit="m", low=0.0, high=1.0, low_open=True,
+        source="ASSUMPTION: 160 mm, longer than the 136 mm palm (spans all four fingers)",
+    )  # fmt: skip
+    clearance: float = quantity(
+        2e-3, unit="m", low=0.0, high=0.02,
+        source="ASSUMPTION: 2 mm to the palm face and to the straight hand at the seat",
+    )  # fmt: skip
+    force_limit: float = quantity(
+        200.0, unit="N", low=0.0, high=1e4, low_open=True,
+        source="ASSUMPTION: 200 N, well above any grip of five fabric digits: a jammed hand",
+    )  # fmt: skip
+    max_extension: float = quantity(
+        0.25, unit="m", low=0.0, high=1.0, low_open=True,
+        source="ASSUMPTION: 250 mm, beyond the vertical pull's ~150 mm slide through the fist",
+    )  # fmt: skip
+    time_step: float = quantity(
+        0.5e-3, unit="s", low=0.0, high=2e-3, low_open=True,
+        source="the step pull_friction was calibrated at (FFAParams.pull_friction)",
+    )  # fmt: skip
+    hand: FFAHandParams = part(FFAHandParams, source="FFAHandParams")
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.hand, FFAHandParams):
-            raise ValueError(f"HandPullConfig.hand = {self.hand!r} must be an FFAHandParams.")
-
-        def check(name: str, unit: str, low: float, high: float, low_open: bool = True) -> None:
-            _check_number(f"HandPullConfig.{name}", getattr(self, name), unit, low, high, low_open)
-
-        check("speed", "m/s", 0.0, 0.1)
-        check("inflate_time", "s", 0.0, 60.0)
-        check("cylinder_length", "m", 0.0, 1.0)
-        check("cylinder_mass", "kg", 0.0, 10.0)
-        check("clearance", "m", 0.0, 0.02, low_open=False)
-        check("crosshead_stiffness", "N/m", 0.0, 1e8)
-        check("contact_stiffness", "N/m", 0.0, 1e8)
-        check("force_limit", "N", 0.0, 1e4)
-        check("exit_travel", "m", 0.0, 0.1)
-        check("max_extension", "m", 0.0, 1.0)
-        check("check_travel", "m", 0.0, 0.01)
-        check("time_step", "s", 0.0, 2e-3)
-        check("log_period", "s", 0.0, 0.1)
-        if self.crosshead_damping is not None:
-            check("crosshead_damping", "N s/m", 0.0, 1e6, low_open=False)
-        if (
-            isinstance(self.seed, bool)
-            or not isinstance(self.seed, (int, np.integer))
-            or (self.seed < 0)
-        ):
-            raise ValueError(f"HandPullConfig.seed = {self.seed!r} must be an integer >= 0.")
+    @relation
+    def _cylinder_spans_the_palm(self) -> str | None:
+        """The cylinder is longer than the palm is wide (it spans all four fingers)."""
         if self.cylinder_length <= self.hand.palm_width:
-            raise ValueError(
-                f"HandPullConfig.cylinder_length = {self.cylinder_length:g} m must exceed the "
-                f"palm width {self.hand.palm_width:g} m (the cylinder spans all four fingers)."
+            return (
+                f"cylinder_length = {self.cylinder_length:g} m must exceed the palm width "
+                f"{self.hand.palm_width:g} m (the cylinder spans all four fingers)."
             )
+        return None
 
 
 @dataclass
@@ -343,7 +210,7 @@ class HandPullDiagram:
 
 
 def _pull_hand_params(hand: FFAHandParams) -> FFAHandParams:
-    """The hand with every fabric surface at ``pull_friction`` (module docstring)."""
+    """The hand with every fabric surface at ``pull_friction`` (README "Hand pull tests")."""
     mu = hand.ffa.pull_friction
     return dataclasses.replace(
         hand, ffa=dataclasses.replace(hand.ffa, friction=mu), palm_friction=mu
@@ -351,7 +218,7 @@ def _pull_hand_params(hand: FFAHandParams) -> FFAHandParams:
 
 
 def nominal_position(config: HandPullConfig, diameter: float) -> np.ndarray:
-    """(3) [m] p_PC, the cylinder centre in P before the seat's slide (module docstring)."""
+    """(3) [m] p_PC, the cylinder centre in P before the seat's slide (README "Hand pull tests")."""
     p = config.hand
     r = diameter / 2
     return np.array([p.palm_thickness / 2 + config.clearance + r, 0.0, p.palm_length - r])
@@ -364,7 +231,7 @@ def build_hand_pull_diagram(
     config: HandPullConfig | None = None,
     meshcat: Meshcat | None = None,
 ) -> HandPullDiagram:
-    """The rig (module docstring) with the cylinder at its nominal place (see :func:`seat`)."""
+    """The rig (README "Hand pull tests") with the cylinder at its nominal place (:func:`seat`)."""
     cfg = HandPullConfig() if config is None else config
     grip = _check_grip(grip)
     d = _check_number("diameter", diameter, "m", 0.0, 0.15)
@@ -382,39 +249,15 @@ def build_hand_pull_diagram(
     hand_instance = add_ffa_hand(plant, plant.world_frame(), X_WP, hand)
 
     # the cylinder: body frame C aligned with P, its axis along y_C = y_P
-    instance = plant.AddModelInstance("pull_cylinder")
-    r, length, mass = d / 2, cfg.cylinder_length, cfg.cylinder_mass
-    body = plant.AddRigidBody(
-        "cylinder",
-        instance,
-        SpatialInertia(mass, np.zeros(3), UnitInertia.SolidCylinder(r, length, [0.0, 1.0, 0.0])),
-    )
-    shape = Cylinder(r, length)
-    X_CG = RigidTransform(RotationMatrix.MakeXRotation(math.pi / 2))  # z_G along y_C
-    props = ProximityProperties()
-    mu = hand.ffa.pull_friction  # both sides: Drake's pair mu = 2 mu1 mu2/(mu1+mu2) = mu
-    AddContactMaterial(
-        point_stiffness=cfg.contact_stiffness, friction=CoulombFriction(mu, mu), properties=props
-    )
-    plant.RegisterCollisionGeometry(body, X_CG, shape, "cylinder_collision", props)
-    grey = np.array([0.7, 0.7, 0.7, 0.8])
-    plant.RegisterVisualGeometry(body, X_CG, shape, "cylinder_visual", grey)
     p_PC = nominal_position(cfg, d)
-    fixture = plant.AddFrame(
-        FixedOffsetFrame(
-            "crosshead_fixture", plant.world_frame(), X_WP.multiply(RigidTransform(p_PC))
-        )
+    instance, body, joint, fixture = add_crosshead_cylinder(
+        plant,
+        cfg,
+        d / 2,
+        hand.ffa.pull_friction,
+        X_WP.multiply(RigidTransform(p_PC)),
+        pull_direction(grip),
     )
-    joint = plant.AddJoint(
-        PrismaticJoint("crosshead", fixture, body.body_frame(), pull_direction(grip))
-    )
-    actuator = plant.AddJointActuator("crosshead", joint)
-    kd = (
-        2 * math.sqrt(cfg.crosshead_stiffness * mass)
-        if cfg.crosshead_damping is None
-        else cfg.crosshead_damping
-    )
-    actuator.set_controller_gains(PdControllerGains(p=cfg.crosshead_stiffness, d=kd))
     plant.Finalize()
 
     hand_cfg = FFAHandConfig(
@@ -426,18 +269,10 @@ def build_hand_pull_diagram(
         seed=int(cfg.seed),
     )
     handles = wire_ffa_hand(builder, plant, hand_instance, hand_cfg)
-    crosshead = builder.AddSystem(CrossheadTrajectory(cfg.speed, cfg.inflate_time))
-    crosshead.set_name("crosshead")
-    builder.Connect(
-        crosshead.get_desired_state_output_port(), plant.get_desired_state_input_port(instance)
-    )
+    _, load_log, state_log = connect_crosshead(builder, plant, instance, cfg)
     loggers = {
-        "load_cell": LogVectorOutput(
-            plant.get_net_actuation_output_port(instance), builder, cfg.log_period
-        ),
-        "cylinder_state": LogVectorOutput(
-            plant.get_state_output_port(instance), builder, cfg.log_period
-        ),
+        "load_cell": load_log,
+        "cylinder_state": state_log,
         "chamber_pressure": LogVectorOutput(handles.chamber_pressure, builder, cfg.log_period),
     }
     if meshcat is not None:
@@ -462,107 +297,58 @@ def build_hand_pull_diagram(
     )
 
 
-def _overlapping(
-    plant: MultibodyPlant, plant_context, bodies: set[int], margin: float = 0.0
-) -> bool:
-    """True if a collision geometry of ``bodies`` is within ``margin`` [m] of (or overlaps) one
-    of another body."""
-    query = plant.get_geometry_query_input_port().Eval(plant_context)
-    inspector = query.inspector()
-    if margin > 0:
-        pairs = query.ComputeSignedDistancePairwiseClosestPoints(margin)
-        hits = [(p.id_A, p.id_B) for p in pairs if p.distance < margin]
-    else:
-        hits = [(p.id_A, p.id_B) for p in query.ComputePointPairPenetration()]
-    for id_a, id_b in hits:
-        a = int(plant.GetBodyFromFrameId(inspector.GetFrameId(id_a)).index())
-        b = int(plant.GetBodyFromFrameId(inspector.GetFrameId(id_b)).index())
-        if (a in bodies) != (b in bodies):
-            return True
-    return False
-
-
 def seat(built: HandPullDiagram, context, iterations: int = 12) -> tuple[np.ndarray, float]:
-    """Seat the cylinder and the digits in ``context`` (module docstring, "Geometry").
+    """Seat the cylinder and the digits in ``context`` (``urdf/ffa_hand/README.md``, "Hand pull
+    tests").
 
     1. Every joint straight: slide the fixture along z_P by the smallest multiple of
        :data:`SEAT_STEP`, alternating sides, that keeps the cylinder ``clearance`` from every
        hand body; ValueError beyond :data:`SEAT_MAX_SHIFT` (it does not fit in the hand).
-    2. Per digit, the largest uniform curl <= theta_0 that overlaps nothing (bisection).
+    2. Per digit, the largest uniform curl <= theta_0 that overlaps nothing
+       (:func:`~workbench.devices.ffa_hand.rigs.seating.seat_fingers`).
 
     Returns ((5) start curls [rad/segment], thumb .. little; the slide [m] along z_P).
     """
     plant = built.plant
     cfg = built.config
     plant_context = plant.GetMyMutableContextFromRoot(context)
-    theta0 = cfg.hand.ffa.calibration().rest_angle
-    joints = [plant.GetJointByName(j, built.hand.instance) for j in joint_names(cfg.hand)]
-    for j in joints:
-        j.set_angle(plant_context, 0.0)
+    joints = straighten(plant, plant_context, cfg.hand, built.hand.instance)
     cyl = {int(built.cylinder_body.index())}
-    shift = None
     steps = round(SEAT_MAX_SHIFT / SEAT_STEP)
-    for k in [0, *[s * m for m in range(1, steps + 1) for s in (1, -1)]]:
+
+    def place(k: int) -> None:
         p_PC = built.nominal_centre + np.array([0.0, 0.0, k * SEAT_STEP])
         built.fixture_frame.SetPoseInParentFrame(
             plant_context, built.X_WP.multiply(RigidTransform(p_PC))
         )
-        if not _overlapping(plant, plant_context, cyl, cfg.clearance):
-            shift = k * SEAT_STEP
-            break
-    if shift is None:
+
+    k = first_clear(
+        [0, *[s * m for m in range(1, steps + 1) for s in (1, -1)]],
+        place,
+        lambda: not overlapping(plant, plant_context, cyl, margin=cfg.clearance),
+    )
+    if k is None:
         raise ValueError(
             f"a {built.diameter * 1e3:g} mm cylinder does not fit between the straight thumb and "
             f"fingers at any slide up to +-{SEAT_MAX_SHIFT * 1e3:g} mm along the palm."
         )
-    start = 0
-    seats = np.zeros(len(DIGITS))
-    for f, (_, key) in enumerate(DIGITS):
-        n = segment_count(cfg.hand.ffa, key)
-        finger = joints[start : start + n]
-        start += n
-        bodies = {int(j.child_body().index()) for j in finger}
-
-        def set_all(q: float, finger=finger) -> None:
-            for j in finger:
-                j.set_angle(plant_context, q)
-
-        set_all(theta0)
-        if not _overlapping(plant, plant_context, bodies):
-            seats[f] = theta0
-            continue
-        lo, hi = 0.0, theta0
-        for _ in range(iterations):
-            mid = 0.5 * (lo + hi)
-            set_all(mid)
-            if _overlapping(plant, plant_context, bodies):
-                hi = mid
-            else:
-                lo = mid
-        set_all(lo)
-        seats[f] = lo
-    return seats, float(shift)
+    seats = seat_fingers(plant, plant_context, joints, cfg.hand, iterations)
+    return seats, float(k * SEAT_STEP)
 
 
 @dataclass(frozen=True)
-class HandPullResult:
-    """One hand pull test (module docstring). Samples from the pull start.
+class HandPullResult(CrossheadPullResult):
+    """One hand pull test: the crosshead measurements
+    (:class:`~workbench.devices.ffa_hand.rigs.crosshead.CrossheadPullResult`, along the pull)
+    and the hand's.
 
     Attributes:
         grip: "vertical" or "horizontal". diameter: [m]. pressure_reference: [Pa] the supply.
         chamber_pressure: (5) [Pa] per digit (thumb .. little) at the pull start.
         chamber_pressure_at_peak: (5) [Pa] at the peak force.
-        time: [s] since the pull start (k,); extension: [m] cylinder travel along the pull (k,).
-        force: [N] load-cell force (crosshead effort, positive pulling) (k,).
-        peak_force: [N] the maximum resistive grip force: max of ``force`` up to the release.
-        extension_at_peak: [m] where it occurs.
-        released: the cylinder came free of the hand. release_extension: [m] extension at the
-            last hand contact (NaN if never touched).
-        contact_before_pull: [N] total hand-cylinder normal force at the pull start.
         check_extension: [m] extension at every contact check (every ``check_travel``);
             normal_force: [N] the total hand-cylinder normal force there; check_force: [N] the
             load cell there.
-        limit_reached: the force exceeded ``force_limit`` and stopped the test.
         seat: (5) [rad/segment] the digits' start curl. seat_shift: [m] slide along z_P.
         cylinder_position: (3) [m] p_PC of the seated cylinder centre in P.
         pull_friction: the hand-cylinder Coulomb coefficient used.
@@ -574,18 +360,9 @@ class HandPullResult:
     pressure_reference: float
     chamber_pressure: np.ndarray
     chamber_pressure_at_peak: np.ndarray
-    time: np.ndarray
-    extension: np.ndarray
-    force: np.ndarray
-    peak_force: float
-    extension_at_peak: float
-    released: bool
-    release_extension: float
-    contact_before_pull: float
     check_extension: np.ndarray
     normal_force: np.ndarray
     check_force: np.ndarray
-    limit_reached: bool
     seat: np.ndarray
     seat_shift: float
     cylinder_position: np.ndarray
@@ -628,7 +405,7 @@ def hand_pull_test(
 ) -> HandPullResult:
     """Inflate the hand to ``pressure`` [Pa gauge, 0..max_pressure] around a cylinder of
     ``diameter`` [m] held in ``grip`` ("vertical" or "horizontal") and pull it along world +z at
-    ``config.speed`` until it is released (module docstring).
+    ``config.speed`` until it is released (README "Hand pull tests").
 
     Raises:
         ValueError: bad grip, diameter, pressure or config; a cylinder that does not fit.
@@ -637,83 +414,48 @@ def hand_pull_test(
     cfg = HandPullConfig() if config is None else config
     built = build_hand_pull_diagram(grip, diameter, pressure, cfg, meshcat)
     plant = built.plant
-    body, joint = built.cylinder_body, built.crosshead_joint
     simulator = Simulator(built.diagram)
     context = simulator.get_mutable_context()
     seats, shift = seat(built, context)
     plant_context = plant.GetMyContextFromRoot(context)
     boxes = _hand_boxes(built)
     simulator.Initialize()
-    simulator.AdvanceTo(cfg.inflate_time)
-    contact0 = contact_normal_force(plant, plant_context, body)
-    touched = contact0 > CONTACT_THRESHOLD
-    last_contact = 0.0 if touched else math.nan
-    limit_reached = released = False
-    load_cell = plant.get_net_actuation_output_port(built.cylinder_instance)
-    dt_check = cfg.check_travel / cfg.speed
     r = built.diameter / 2
     trailing = r if GRIP_PULL[built.grip] == "transverse" else cfg.cylinder_length / 2
     z0 = float(
         built.fixture_frame.CalcPoseInWorld(plant_context).translation()[2]
     )  # centre height at x = 0
-    t = cfg.inflate_time
-    checks: list[tuple[float, float, float]] = []  # (extension, normal force, load cell)
-    while True:
-        t += dt_check
-        simulator.AdvanceTo(t)
-        x = float(joint.get_translation(plant_context))
-        normal = contact_normal_force(plant, plant_context, body)
-        load = float(load_cell.Eval(plant_context)[0])
-        checks.append((x, normal, load))
-        # touching: a normal force at this instant, or (past the start transient) a load-cell
-        # reading, which only hand contact makes here (the point contacts chatter between checks)
-        if normal > CONTACT_THRESHOLD or (x > _LOAD_CHECK_START and abs(load) > LOAD_THRESHOLD):
-            touched, last_contact = True, x
-        if load > cfg.force_limit:
-            limit_reached = True
-            break
-        if x - (last_contact if touched else 0.0) >= cfg.exit_travel and (
-            z0 + x - trailing > _hand_top(plant, plant_context, boxes)
-        ):
-            released = touched
-            break
-        if x >= cfg.max_extension:
-            break
-    log = built.loggers["load_cell"].FindLog(context)
-    times = log.sample_times()
-    keep = times >= cfg.inflate_time - 1e-9
-    state = built.loggers["cylinder_state"].FindLog(context)
-    extension = np.interp(times[keep], state.sample_times(), state.data()[0])
-    force = log.data()[0, keep]
-    window = extension <= (last_contact if released else np.inf) + 1e-12
-    if not window.any():
-        window[:] = True
-    k = int(np.argmax(np.where(window, force, -np.inf)))
+    record = pull_until_free(
+        simulator,
+        plant,
+        built.cylinder_body,
+        built.crosshead_joint,
+        built.cylinder_instance,
+        cfg,
+        z0,
+        trailing,
+        lambda: _hand_top(plant, plant_context, boxes),
+        load_threshold=LOAD_THRESHOLD,
+    )
+    fields, t_peak = read_pull(
+        built.loggers["load_cell"], built.loggers["cylinder_state"], context, cfg, record
+    )
     chamber = built.loggers["chamber_pressure"].FindLog(context)
     t_ch, p_ch = chamber.sample_times(), chamber.data()
-    t_peak = float(times[keep][k])
 
     def at(t_: float) -> np.ndarray:
         return np.array([np.interp(t_, t_ch, row) for row in p_ch])
 
     return HandPullResult(
+        **fields,
         grip=built.grip,
         diameter=built.diameter,
         pressure_reference=built.pressure,
         chamber_pressure=readonly(at(cfg.inflate_time)),
         chamber_pressure_at_peak=readonly(at(t_peak)),
-        time=readonly(times[keep] - cfg.inflate_time),
-        extension=readonly(extension),
-        force=readonly(force),
-        peak_force=float(force[k]),
-        extension_at_peak=float(extension[k]),
-        released=released,
-        release_extension=float(last_contact),
-        contact_before_pull=float(contact0),
-        check_extension=readonly([c[0] for c in checks]),
-        normal_force=readonly([c[1] for c in checks]),
-        check_force=readonly([c[2] for c in checks]),
-        limit_reached=limit_reached,
+        check_extension=readonly([c[0] for c in record.checks]),
+        normal_force=readonly([c[1] for c in record.checks]),
+        check_force=readonly([c[2] for c in record.checks]),
         seat=readonly(seats),
         seat_shift=shift,
         cylinder_position=readonly(built.nominal_centre + np.array([0.0, 0.0, shift])),
@@ -758,10 +500,7 @@ def hand_pull_trial(params: Mapping[str, Any], seed: int) -> dict[str, Any]:
         params.get("pressure", TEST_PRESSURE),
         cfg,
     )
-    x = np.maximum.accumulate(res.extension)
-    grid = np.arange(0.0, max(float(x[-1]), 0.0) + 0.25e-3, 0.5e-3)
-    keep = np.concatenate([[True], np.diff(x) > 0])
-    curve = np.interp(grid, x[keep], res.force[keep])
+    grid, curve = force_curve(res.extension, res.force)
     return {
         "grip": res.grip,
         "diameter_m": res.diameter,

@@ -9,29 +9,11 @@ This system outputs the pneumatic and backing-layer part,
 
     segment_torque_k = kappa p_f - beta (p_f - p_s)_+ theta_k,
 
-for the plant's actuation input; the elastic part -k (theta - theta_0) stays Drake's implicit
-PD-controlled actuator (Kp = k, Kd = 0, desired angle theta_0), and the URDF's viscous joint
-damping b = k x relaxation_time is implicit too (as :mod:`workbench.devices.bcl13.diagram`). No
-clipping: the law is evaluated at whatever pressure the chamber holds (the pressure loop keeps
-it in range; that is where saturation is modelled and recorded).
-
-**Explicit stability at the plant step h.** The backing term is a pressure-dependent joint
-stiffness K_e = beta (p - p_s)_+ applied explicitly (sampled at the start of the step). Per
-joint, the step's other terms are implicit: inertia I, damping b and PD stiffness k. In joint
-coordinates K_e, b and k are all the same multiple of the identity, so every mode of the chain
-sees the same ratios. The FFA is strongly overdamped: b / I ~ 0.0148 N m s/rad / 6.5e-7 kg m^2
-~ 2.3e4 1/s (one 2.8 g, 25 mm segment about its joint) >> 1 / h = 1e3 1/s, so the step is
-governed by the first-order balance (b + h k) Delta theta = -h K_e theta, stable while
-
-    r = h K_e / (b + h k) < 2      (:func:`explicit_stiffness_ratio`).
-
-At 120 kPa (K_e = beta x 45 kPa = 0.19 N m/rad), h = 1 ms: r = 0.012, about 170x inside the
-bound; even without damping (b = 0), the undamped explicit criterion h sqrt(K_e / I) < 2 gives
-~0.54 for the distal segment. Explicit evaluation is therefore used. (Changing the PD gain each
-step through ``JointActuator.set_controller_gains(context, gains)`` would make it implicit, but
-pydrake 1.51's binding only offers the pre-Finalize ``set_controller_gains(gains)``: not needed.)
-tests/ffa_hand/test_ffa_actuation.py checks the diagram's settled angles at h = 1 ms against h =
-0.25 ms.
+for the plant's actuation input; the elastic part stays Drake's implicit PD-controlled actuator
+(Kp = k, Kd = 0, desired theta_0) and the URDF's viscous damping is implicit too. No clipping.
+The explicit backing stiffness is stable at the plant step h while
+r = h K_e / (b + h k) < 2 (:func:`explicit_stiffness_ratio`; 0.012 at 120 kPa, 1 ms):
+``urdf/ffa_hand/README.md``, "Bending torque system".
 """
 
 from __future__ import annotations
@@ -52,12 +34,12 @@ def explicit_stiffness_ratio(
 ) -> float:
     """r = h K_e / (b + h k): the explicit stiffness K_e [N m/rad] per step relative to the
     implicit damping b [N m s/rad] and stiffness k [N m/rad] at step h [s] (overdamped joint;
-    stable for r < 2, module docstring)."""
+    stable for r < 2, README "Bending torque system")."""
     return time_step * explicit_stiffness / (damping + time_step * implicit_stiffness)
 
 
 class FFABendingTorque(LeafSystem):
-    """Pneumatic + backing-layer segment torques of m FFAs (module docstring).
+    """Pneumatic + backing-layer segment torques of m FFAs (README "Bending torque system").
 
     .. pydrake_system::
         name: FFABendingTorque

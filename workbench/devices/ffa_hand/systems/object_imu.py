@@ -1,28 +1,16 @@
 """A 3-axis accelerometer (IMU) fixed to a free body, sampled at 100 Hz (000 §Data Collection).
 
 000 attaches a Pololu IMU to each object and records "the acceleration of IMU in three axis" at
-100 Hz. At sample k (t_k = k h) the reading, in the IMU frame I (= the body frame O: mounted at
-the body's origin, axes aligned; ASSUMPTION, 000 gives no mounting), is the specific force
+100 Hz. At sample k (t_k = k h) the reading, in the body frame O (ASSUMPTION: mounted at the
+body's origin, axes aligned), is the specific force
 
     a_k = R_WO(t_k)^T ( (v_WO(t_k) - v_WO(t_{k-1})) / h - g_W ) + sigma n_k       [m/s^2]
 
-(an accelerometer reads acceleration minus gravity: +9.81 m/s^2 along the upward axis at rest).
-The finite difference of the body origin's velocity over one sample period is the mean
-acceleration over the period (a boxcar of width h). Before the second sample (no previous
-velocity) the body is taken at rest: a_0 = -R_WO^T g_W (before that first update, at t = 0 only,
-the output holds -g_W in the world frame). Like every periodic read-out here, the value logged at
-t_k is the sample of t_{k-1}: the update at t_k runs after the publish at t_k. n_k ~ N(0, I_3) from
-:class:`~workbench.physics.sample_noise.SampleNoise` (a pure function of the seed and k).
-
-The reading then passes the part's digital low-pass, a first-order filter at ``bandwidth``
-(ASSUMPTION 10 Hz: LSM6-class accelerometers such as the Pololu MinIMU-9's offer a digital
-low-pass near ODR/9 = 11.6 Hz at 104 Hz; 000 does not say how its IMU was set):
-
-    y_k = y_{k-1} + alpha (a_k - y_{k-1}),   alpha = 1 - exp(-2 pi f_c h),   y_0 = a_0.
-
-Besides the real part's behaviour this removes the 30-50 Hz contact chatter of a rigid point-
-contact simulation (~0.1-0.2 m/s^2 on a held object, measured), which a 5 % rule would read as
-shifting; ``bandwidth=None`` disables it.
+(+9.81 m/s^2 along the upward axis at rest), n_k from
+:class:`~workbench.physics.sample_noise.SampleNoise`, then a first-order digital low-pass at
+``bandwidth`` (ASSUMPTION 10 Hz, as LSM6-class parts offer; ``None`` disables it):
+y_k = y_{k-1} + alpha (a_k - y_{k-1}), alpha = 1 - exp(-2 pi f_c h). The first samples, the
+one-sample lag of the log and why the filter: ``urdf/ffa_hand/README.md``, "Object IMU".
 """
 
 from __future__ import annotations
@@ -43,12 +31,12 @@ __all__ = ["IMU_BANDWIDTH", "IMU_NOISE_STD", "ObjectIMU"]
 #: [m/s^2] ASSUMPTION: 1-sigma noise per axis; an LSM6-class accelerometer (Pololu MinIMU-9)
 #: has ~90 ug/sqrt(Hz), i.e. ~6e-3 m/s^2 over a 50 Hz band; rounded up to 0.01 m/s^2.
 IMU_NOISE_STD = 0.01
-#: [Hz] ASSUMPTION: the accelerometer's digital low-pass (module docstring).
+#: [Hz] ASSUMPTION: the accelerometer's digital low-pass (README "Object IMU").
 IMU_BANDWIDTH = 10.0
 
 
 class ObjectIMU(LeafSystem):
-    """Sampled specific force of one body (module docstring).
+    """Sampled specific force of one body (README "Object IMU").
 
     .. pydrake_system::
         name: ObjectIMU

@@ -1,29 +1,15 @@
 """A trajectory replayed on a task clock that a ``hold`` input stops (issue 9 closed loop).
 
-The grasp-and-lift rig's lift follows a reference q(tau) (the rest-to-rest minimum-jerk rise of
-``workbench.devices.ffa_hand.rigs.grasp_lift``). Here tau is a task clock: dtau/dt = r, with the
-rate r in
-[0, 1] moving toward 0 while ``hold`` > 0.5 and toward 1 otherwise, at most 1 / ``ramp_time``
-per second (a linear ramp: stopping the reference instantly would step its velocity and the
-stiff lift servo would jolt the object). The output is the desired state of the reference,
-
-    [q(tau), r dq/dtau(tau)]   (d/dt q(tau(t)) = dq/dtau * r),
-
-consistent with the position at every rate. The clock is discrete: tau advances by r ``period``
-at each update, and between updates t - lag runs at rate 1, so a consumer should sample it at
-the updates (the rig's plant steps at the same period). Outside the trajectory's time span the
-reference is evaluated at the nearest end (tau itself is not clamped) with velocity 0 (the rise
-is rest to rest). Without a hold, r = 1 and tau = t: the
-output equals the trajectory's own. With ``rewind``, a hold instead runs the clock back (r ->
--1) to the trajectory's start, where it stops (the reference is at rest there) until the hold
-has cleared; a rewind, once started, completes; one that starts past the end starts from the
-end (tau is set back to it: the reference stands there). State (discrete, ``period``): the lag
-t - tau [s], r and the rewinding flag; output ``task_time`` is tau [s]. The grasp-and-lift rig
-uses it so that the supervisor which raises the hand's pressure on a predicted slip can also
-pause the lift, or set the object down and lift again, while the chambers fill
-(:class:`~workbench.devices.ffa_hand.systems.grip_pressure_supervisor.SlipPressureSupervisor`,
-output
-``hold_lift``).
+The grasp-and-lift rig's lift follows a reference q(tau) on a task clock tau: dtau/dt = r, the
+rate r in [0, 1] ramping toward 0 while ``hold`` > 0.5 and toward 1 otherwise, at most
+1 / ``ramp_time`` per second (an instant stop would jolt the object through the stiff lift
+servo). The output is the desired state [q(tau), r dq/dtau(tau)]. With ``rewind`` a hold runs
+the clock back (r -> -1) to the trajectory's start instead, where it waits for the hold to
+clear. Discrete state (``period``): the lag t - tau [s], r and the rewinding flag; output
+``task_time`` is tau [s]. It lets
+:class:`~workbench.devices.ffa_hand.systems.grip_pressure_supervisor.SlipPressureSupervisor`
+(output ``hold_lift``) pause the lift, or set the object down and lift again, while the
+chambers fill. Ends, rewinds and sampling: ``urdf/ffa_hand/README.md``, "Pausable trajectory".
 """
 
 from __future__ import annotations
@@ -38,7 +24,7 @@ __all__ = ["PausableTrajectory"]
 
 
 class PausableTrajectory(LeafSystem):
-    """q(tau) on a task clock stopped by ``hold`` (module docstring).
+    """q(tau) on a task clock stopped by ``hold`` (README "Pausable trajectory").
 
     .. pydrake_system::
         name: PausableTrajectory

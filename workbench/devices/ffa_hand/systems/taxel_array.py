@@ -1,38 +1,22 @@
 """m fingers x n piezoresistive taxels (000 Fig. 4): contact results -> taxel loads -> voltages.
 
-Each finger f has a pad body B_f and a pad frame S_f (pose X_BS_f in B_f; frame convention in
-:mod:`workbench.devices.ffa_hand.params.taxels`: z_S the outward pad normal, x_S along the finger,
-taxel i centred
-at x_i = (i - (n - 1) / 2)(side + gap), y = 0).
+Each finger f has a pad body B_f and pad frame S_f (X_BS_f; z_S the outward pad normal, x_S along
+the finger, taxel i centred at x_i = (i - (n - 1) / 2)(side + gap), y = 0: params/taxels.py).
 
-Loads (continuous, direct feedthrough). For each contact involving a collision geometry of B_f:
+Loads (continuous, direct feedthrough): a point contact on B_f loads the taxel under its point
+p_SC with |f_C . z_S| (a thin film reads compression, not shear); a hydroelastic contact's
+pad-normal force |F . z_S| is spread over its faces by p_j A_j |n_j . z_S| at the face
+centroids; deformable contacts are not read. :func:`assign_to_taxels` maps a point to taxel i
+when |x - x_i| <= side/2, |y| <= side/2, |z| <= surface_tolerance (gaps load nothing).
 
-* point contact: the contact point C (``contact_point()``, in W) is expressed in S,
-  p_SC = X_WS^-1 p_WC with X_WS = X_WB X_BS, and its load is the pad-normal component
-  |f_C . z_S| of the contact force (a thin-film taxel reads the compression through its
-  thickness; shear is not read);
-* hydroelastic contact: the surface's total force F (``F_Ac_W``, including dissipation) gives the
-  pad-normal load |F . z_S|, distributed over the surface's faces in proportion to the elastic
-  normal force p_j A_j |n_j . z_S| of face j (pressure at the face centroid, exact for the
-  linear pressure field; centroid rule), each face acting at its centroid. The loads therefore
-  sum to the same total as point contact would report, and the footprint assignment integrates
-  the pressure over each taxel to within the mesh resolution;
-* deformable contacts are not read.
-
-Each point (or face centroid) is assigned by :func:`assign_to_taxels`: it loads taxel i when
-|x - x_i| <= side/2, |y| <= side/2 and |z| <= surface_tolerance; points in the 4 mm gaps, outside
-the array, or off the pad surface load no taxel (no spread: the fabric of 000 is cut per taxel).
-
-Voltages (sampled at h = ``params.sample_period``, 100 Hz by default). At sample k (t_k = k h)
-with the loads F_k:
+Voltages, sampled at h = ``params.sample_period`` (100 Hz), sample k with loads F_k::
 
     V_k = lsb clip(floor((V(F_k / side^2) + sigma n_k) / lsb), 0, 2^bits - 1)
 
-with V the divider law of :func:`workbench.devices.ffa_hand.params.taxels.voltage_from_pressure`,
-sigma =
-``noise_std`` and n_k ~ N(0, 1) the draws of sample k
-(:class:`~workbench.physics.sample_noise.SampleNoise`: a pure function of the seed and k).
-Before the first sample the output holds the quantised idle voltage.
+with V the divider law (``params.taxels.voltage_from_pressure``) and n_k the seeded draws of
+sample k (:class:`~workbench.physics.sampled_sensor.SampledSensor`). Before the first sample the
+output holds the quantised idle voltage. The reasoning behind each choice:
+``urdf/ffa_hand/README.md`` ("Taxel read-out").
 """
 
 from __future__ import annotations
@@ -49,7 +33,6 @@ from pydrake.systems.framework import (
     Context,
     DiscreteValues,
     InputPort,
-    LeafSystem,
     OutputPort,
 )
 
@@ -58,7 +41,7 @@ from workbench.devices.ffa_hand.params.taxels import (
     adc_counts_from_voltage,
     voltage_from_load,
 )
-from workbench.physics.sample_noise import SampleNoise
+from workbench.physics.sampled_sensor import SampledSensor
 
 __all__ = ["TaxelArray", "assign_to_taxels"]
 
@@ -101,7 +84,7 @@ def assign_to_taxels(
     return member.T.astype(float) @ f
 
 
-class TaxelArray(LeafSystem):
+class TaxelArray(SampledSensor):
     """Piezoresistive taxel arrays on m finger pads: loads from contact, sampled voltages.
 
     .. pydrake_system::
@@ -138,10 +121,7 @@ class TaxelArray(LeafSystem):
         params: TaxelArrayParams | None = None,
         seed: int = 0,
     ) -> None:
-        super().__init__()
         params = TaxelArrayParams() if params is None else params
-        if not isinstance(params, TaxelArrayParams):
-            raise ValueError(f"params = {params!r} must be a TaxelArrayParams.")
         bodies = list(pad_bodies)
         poses = list(X_BS)
         if not bodies or not all(isinstance(b, BodyIndex) for b in bodies):
@@ -154,13 +134,9 @@ class TaxelArray(LeafSystem):
             )
         if not plant.is_finalized():
             raise ValueError("plant must be finalised before building a TaxelArray.")
-        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"seed = {seed!r} must be an integer >= 0 (numpy SeedSequence).")
-        self._p = params
-        self._seed = seed
-        self._m = m = len(bodies)
-        self._n = n = params.num_taxels
-        self._noise = SampleNoise(seed, m * n)
+        m, n = len(bodies), getattr(params, "num_taxels", 1)
+        super().__init__(params, TaxelArrayParams, m * n, seed)
+        self._m, self._n = m, n
         self._bodies = [int(b) for b in bodies]
         self._X_BS = [RigidTransform(X) for X in poses]
         self._finger_of_body = {b: f for f, b in enumerate(self._bodies)}
@@ -177,30 +153,14 @@ class TaxelArray(LeafSystem):
         )
         v0 = self.quantise(np.full(m * n, params.idle_voltage))
         self._voltage_index = self.DeclareDiscreteState(v0)
-        self._sample_index = self.DeclareDiscreteState(np.zeros(1))
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=params.sample_period, offset_sec=0.0, update=self._update
-        )
+        self.declare_sampling(self._update)
         self._load_port = self.DeclareVectorOutputPort("taxel_load", m * n, self._calc_load)
         self._voltage_port = self.DeclareStateOutputPort("taxel_voltage", self._voltage_index)
 
     # --- properties
     @property
-    def params(self) -> TaxelArrayParams:
-        return self._p
-
-    @property
     def num_fingers(self) -> int:
         return self._m
-
-    @property
-    def seed(self) -> int:
-        return self._seed
-
-    @property
-    def sample_period(self) -> float:
-        """[s] the read-out sample period h (0.01 s)."""
-        return self._p.sample_period
 
     # --- ports
     def get_contact_results_input_port(self) -> InputPort:
@@ -216,14 +176,6 @@ class TaxelArray(LeafSystem):
         return self._voltage_port
 
     # --- helpers
-    def sample_count(self, context: Context) -> int:
-        """Number of samples taken so far (the k of the next sample)."""
-        return int(context.get_discrete_state(self._sample_index).value()[0])
-
-    def noise(self, k: int) -> np.ndarray:
-        """(m n) standard-normal draws of sample k (a pure function of seed and k)."""
-        return self._noise(k)
-
     def quantise(self, voltage: np.ndarray) -> np.ndarray:
         """[V] the ADC reading counts * lsb of analog voltages ``voltage``."""
         return np.asarray(adc_counts_from_voltage(np.asarray(voltage, float), self._p)) * (
@@ -308,7 +260,5 @@ class TaxelArray(LeafSystem):
         output.SetFromVector(self.loads(context))
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        k = self.sample_count(context)
-        v = self.reading(self._load_port.Eval(context), k)
+        v = self.reading(self._load_port.Eval(context), self.sample_count(context))
         discrete_state.get_mutable_vector(self._voltage_index).SetFromVector(v)
-        discrete_state.get_mutable_vector(self._sample_index).SetFromVector([k + 1.0])

@@ -1,18 +1,9 @@
 """FROG flexure parameters: a generalized-Maxwell viscoelastic joint (004 §II-B, Fig. 3).
 
-Source: ``004_b9dc77b1b7853f0a.txt`` §II-B. The paper fits a generalized Maxwell model with five
-time constants to chirp data of its notch flexures (4.3 mm thick, 15 mm wide, notch radius 6 mm,
-Carbon EPU 40, Shore 72A) but prints none of the fitted numbers. The defaults below are therefore
-chosen (every one marked ``ASSUMPTION``) to be consistent with what the paper does print:
-
-* the steady-state torque is linear with displacement up to about 1.25 rad (Fig. 3b);
-* the 5 s closing period is "more than 3 times larger than all but the largest time constant"
-  (so four time constants are below 5/3 s) and 500 s is "roughly 5x the longest" (so ~100 s);
-* deforming the flexures takes at most ~30 % of the 10 N hard-grasp tension (§II-E), i.e. about
-  3 N at the 31 mm proximal moment arm: about 0.09 N m at about 1 rad after a 5 s closing;
-* the step-validation MSE is 1.2e-5 N^2 m^2 (torque error ~3.5e-3 N m RMS).
-
-Model (one joint, angle q, rest angle q_r, branch dashpot positions x_i), 004 §II-B [23]:
+Source: ``004_b9dc77b1b7853f0a.txt`` §II-B, which fits five time constants to chirp data but
+prints no fitted numbers: every default below is an ASSUMPTION chosen to agree with what it does
+print (urdf/frog/README.md, "Flexure defaults"). Model (one joint, angle q, rest angle q_r,
+branch dashpot positions x_i), 004 §II-B [23]:
 
     tau_flexure = -k_eq (q - q_r) - tau_knee(q - q_r) - sum_i k_i (q - x_i)
     tau_i dx_i/dt = q - x_i
@@ -30,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate, vector
 
 N_BRANCHES = 5  # 004 §II-B: "a Generalized Maxwell model [23] with five time constants"
 
@@ -70,8 +61,24 @@ class MaxwellParams:
         low_open=True,
         source="ASSUMPTION: 004 §II-B/§II-E (~0.09 N m at 1 rad after a 5 s closing)",
     )
-    k_branch: tuple[float, ...] = FROG_K_BRANCH
-    tau_branch: tuple[float, ...] = FROG_TAU_BRANCH
+    k_branch: tuple[float, ...] = vector(
+        FROG_K_BRANCH,
+        unit="N m/rad",
+        length=N_BRANCHES,
+        low=_K_RANGE[0],
+        high=_K_RANGE[1],
+        low_open=True,
+        source="ASSUMPTION: 004 §II-B/§II-E (see FROG_K_BRANCH); 5 branches, 004 §II-B",
+    )
+    tau_branch: tuple[float, ...] = vector(
+        FROG_TAU_BRANCH,
+        unit="s",
+        length=N_BRANCHES,
+        low=_TAU_RANGE[0],
+        high=_TAU_RANGE[1],
+        low_open=True,
+        source="ASSUMPTION: 004 §II-B closing-period bounds (see FROG_TAU_BRANCH)",
+    )
     rest_angle: float = quantity(
         0.0,
         unit="rad",
@@ -96,36 +103,16 @@ class MaxwellParams:
 
     def __post_init__(self) -> None:
         validate(self)
-        for name, (low, high), unit in (
-            ("k_branch", _K_RANGE, "N m/rad"),
-            ("tau_branch", _TAU_RANGE, "s"),
-        ):
-            value = getattr(self, name)
-            try:
-                values = tuple(float(v) for v in value)
-            except TypeError:
-                raise ValueError(
-                    f"MaxwellParams.{name} = {value!r} must be a sequence of {N_BRANCHES} numbers "
-                    f"in ({low:g}, {high:g}] {unit}."
-                ) from None
-            if len(values) != N_BRANCHES:
-                raise ValueError(
-                    f"MaxwellParams.{name} = {value!r} has {len(values)} values; the model of "
-                    f"004 §II-B has {N_BRANCHES} branches, each in ({low:g}, {high:g}] {unit}."
-                )
-            for i, v in enumerate(values):
-                if not (math.isfinite(v) and low < v <= high):
-                    raise ValueError(
-                        f"MaxwellParams.{name}[{i}] = {v!r} {unit} is outside its valid range "
-                        f"({low:g}, {high:g}] {unit}."
-                    )
-            object.__setattr__(self, name, values)
+
+    @relation
+    def _time_constants_increase(self) -> str | None:
         tau = self.tau_branch
         if any(b <= a for a, b in itertools.pairwise(tau)):
-            raise ValueError(
-                f"MaxwellParams.tau_branch = {tau!r} s must be strictly increasing (sort the "
-                f"branches by time constant, each in ({_TAU_RANGE[0]:g}, {_TAU_RANGE[1]:g}] s)."
+            return (
+                f"tau_branch = {tau!r} s must be strictly increasing (sort the branches by time "
+                f"constant, each in ({_TAU_RANGE[0]:g}, {_TAU_RANGE[1]:g}] s)."
             )
+        return None
 
     @property
     def instantaneous_stiffness(self) -> float:

@@ -3,8 +3,9 @@
 * :func:`measure_no_contact_table`: close the gripper without an object for 5 s at 2 pi rad/s
   with the hard tension limit and record the spool-side tension against the cable position,
   giving f_nc(p) (004 §II-C: "we measure f_nc(p) by closing the gripper with no object contact").
-* :func:`run_grasp`: a hard or soft grasp of an object; time series of cable position, tension,
-  joint angles and per-link contact forces.
+* :func:`run_grasp`: a hard or soft grasp of an object (welded centrally, or any
+  :class:`~workbench.devices.frog.params.fixture.FrogFixture`); time series of cable position,
+  tension, joint angles and per-link contact forces.
 * :func:`record_grasp_html`: the same grasp recorded in Meshcat to a self-contained HTML page.
 """
 
@@ -22,7 +23,12 @@ from pydrake.systems.analysis import Simulator
 from workbench.core import atomic
 from workbench.core.arrays import readonly
 from workbench.core.viewer import frame_camera
-from workbench.devices.frog.diagram import FrogConfig, FrogDiagram, build_frog_diagram
+from workbench.devices.frog.diagram import (
+    FrogConfig,
+    FrogDiagram,
+    FrogFixture,
+    build_frog_diagram,
+)
 from workbench.devices.frog.params.flexure import (
     FROG_FLEXURE_NOMINAL,
     FROG_FLEXURE_TARGET_PEAK_TENSION,
@@ -132,10 +138,15 @@ class GraspRun:
         }
 
 
-def _simulate(config: FrogConfig, duration: float, meshcat: Meshcat | None = None) -> FrogDiagram:
+def _simulate(
+    config: FrogConfig,
+    duration: float,
+    meshcat: Meshcat | None = None,
+    fixture: FrogFixture | None = None,
+) -> FrogDiagram:
     if not (math.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r} s must be finite and > 0 s.")
-    frog = build_frog_diagram(config, meshcat)
+    frog = build_frog_diagram(config, fixture, meshcat)
     simulator = Simulator(frog.diagram)
     simulator.Initialize()
     if frog.visualizer is not None:
@@ -193,10 +204,10 @@ def measure_no_contact_table(
 ) -> NoContactTable:
     """Close FROG without contact (hard limit, ``duration`` [s]) and tabulate f_nc(p).
 
-    ``config`` defaults to ``FrogConfig()``; its mode and object are overridden (hard, none).
+    ``config`` defaults to ``FrogConfig()``; its mode is overridden (hard); no object.
     """
     base = FrogConfig() if config is None else config
-    config = dataclasses.replace(base, mode="hard", grasp_object=None)
+    config = dataclasses.replace(base, mode="hard")
     run = _run(_simulate(config, duration))
     grid, f_nc = table_from_samples(run.cable_position, run.tension[:, 0])
     return NoContactTable(
@@ -236,14 +247,9 @@ def calibrate_flexure_scale(
     return s1 + (target_peak - f1) * (s1 - s0) / (f1 - f0)
 
 
-def _grasp_config(
-    mode: str,
-    grasp_object: ObjectSpec | None,
-    config: FrogConfig | None,
-    table: NoContactTable | None,
-) -> FrogConfig:
+def _grasp_config(mode: str, config: FrogConfig | None, table: NoContactTable | None) -> FrogConfig:
     base = FrogConfig() if config is None else config
-    changes: dict[str, object] = {"mode": mode, "grasp_object": grasp_object}
+    changes: dict[str, object] = {"mode": mode}
     if mode == "soft":
         table = measure_no_contact_table(base) if table is None else table
         changes["f_nc_position"] = tuple(table.position)
@@ -251,30 +257,39 @@ def _grasp_config(
     return dataclasses.replace(base, **changes)
 
 
+def _fixture(grasp_object: ObjectSpec | FrogFixture | None) -> FrogFixture | None:
+    """A fixture as given, an object welded centrally, or None (no object)."""
+    if grasp_object is None or isinstance(grasp_object, FrogFixture):
+        return grasp_object
+    return FrogFixture(grasp_object)
+
+
 def run_grasp(
     mode: str,
-    grasp_object: ObjectSpec | None = DEFAULT_OBJECT,
+    grasp_object: ObjectSpec | FrogFixture | None = DEFAULT_OBJECT,
     *,
     duration: float = 7.0,
     config: FrogConfig | None = None,
     table: NoContactTable | None = None,
     record_html: Path | str | None = None,
 ) -> GraspRun:
-    """Grasp ``grasp_object`` (placed centrally unless ``config.object_position``) in ``mode``.
+    """Grasp ``grasp_object`` in ``mode``: an ObjectSpec is welded centrally at the distal-pad
+    height; a FrogFixture places and holds its object as it says; None closes on nothing.
 
     Soft mode uses ``table`` as f_nc(p), measuring it first on the same config if None. With
     ``record_html`` (``*.html``) the same simulation is recorded in Meshcat and written there as
     a self-contained page.
     """
-    config = _grasp_config(mode, grasp_object, config, table)
+    fixture = _fixture(grasp_object)
+    config = _grasp_config(mode, config, table)
     if record_html is None:
-        return _run(_simulate(config, duration))
+        return _run(_simulate(config, duration, fixture=fixture))
     path = Path(record_html)
     if path.suffix.lower() != ".html":
         raise ValueError(f"record_html = {path} must be a file ending in .html.")
     meshcat = Meshcat(port=0)  # any free port: only the static page is kept
     try:
-        run = _run(_simulate(config, duration, meshcat))
+        run = _run(_simulate(config, duration, meshcat, fixture))
         atomic.write_text(path, meshcat.StaticHtml())
     finally:
         del meshcat
@@ -284,7 +299,7 @@ def run_grasp(
 def record_grasp_html(
     mode: str,
     path: Path | str,
-    grasp_object: ObjectSpec | None = DEFAULT_OBJECT,
+    grasp_object: ObjectSpec | FrogFixture | None = DEFAULT_OBJECT,
     *,
     duration: float = 7.0,
     config: FrogConfig | None = None,
@@ -301,6 +316,6 @@ def record_grasp_html(
             mode, grasp_object, duration=duration, config=config, table=table, record_html=path
         )
         return path
-    _simulate(_grasp_config(mode, grasp_object, config, table), duration, meshcat)
+    _simulate(_grasp_config(mode, config, table), duration, meshcat, _fixture(grasp_object))
     atomic.write_text(path, meshcat.StaticHtml())
     return path

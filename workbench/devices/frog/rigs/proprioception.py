@@ -1,37 +1,17 @@
 """FROG grasp-type proprioception rig: hard grasps of placed objects (004 §II-D, §III-B).
 
-A grasp type is produced by where the (fixture-welded) object sits relative to the fingers; the
-hard grasp spools at 2 pi rad/s with f_max = 10 N (004 §II-C) and the feature is the maximum of
-the 20-sample moving-average stiffness k(p) = df/dp (004 §II-D,
-``workbench.devices.frog.grasp_type``).
+A grasp type is produced by where the (fixture-welded) object sits relative to the fingers
+(:func:`object_centre_height`: "distal", "both" or "proximal"; the rule and its clearances are in
+urdf/frog/README.md, "Grasp-type placement rule"). The hard grasp spools at 2 pi rad/s with
+f_max = 10 N (004 §II-C) and the feature is the maximum of the 20-sample moving-average stiffness
+k(p) = df/dp (004 §II-D, ``workbench.devices.frog.grasp_type``).
 
-Placement rule (:func:`object_centre_height`). Heights h are above the proximal flexure axis
-(z_f = ``FrogGeometry.flexure_height`` = 30 mm above the palm bottom); h_d = 45 mm is the distal
-flexure, l3 = 63 mm the distal pad (004 §II-E), the finger is 81 mm long (urdf/frog/README.md):
-
-* ``"distal"``: only the distal links can reach the object. Sphere: centre at the pad, h = l3
-  (the planar case of 004 §II-E). Cylinder/box: bottom face at h = h_d + 5 mm, above the distal
-  flexure, so the proximal links close freely under it.
-* ``"both"``: the proximal link meets the object just below the distal flexure and the distal
-  link then wraps onto it. Sphere: centre where the sphere touches the straight proximal link's
-  inner face 5 mm below the distal flexure (h = 38-50 mm for 64-97 mm spheres, see
-  ``_tangent_centre_height``), so the distal link is close when the proximal link stops.
-  Cylinder/box: bottom face at
-  h = h_d - 5 mm (the proximal link meets the bottom edge, the distal link the side; this needs
-  an object wider than the vertical finger's inner circle, about 67 mm, otherwise the straight
-  finger meets the side with its tip and the grasp comes out "distal").
-* ``"proximal"`` (004 §III-B: objects handed to the gripper): the object's top is 8 mm below
-  the distal flexure, h_top = h_d - 8 mm, so the distal links curl over it; a tall object
-  extends down through the palm (the palm and the fixture are both welded, so they never
-  collide).
-
-Pose variation (:func:`trial_pose`, from the trial seed only, uniform): height +-3 mm, lateral
-+-2 mm in x and y, yaw +-10 deg (yaw only matters for boxes).
-
-The observed grasp type (:func:`observed_grasp_type`) comes from the link contacts at the end of
-the grasp: all fingers on the same link set gives "proximal", "distal" or "both"; otherwise
-"mixed"; a grasp whose tension never reaches the hard limit is "unstable". 004 §II-D and §III-B
-exclude mixed and unstable trials; so does the dataset here.
+* :func:`trial_pose`: the seeded pose variation (uniform): height +-3 mm, lateral +-2 mm in x and
+  y, yaw +-10 deg.
+* :func:`observed_grasp_type`: the type from the link contacts at the end of the grasp ("mixed"
+  if the fingers disagree, "unstable" if the tension never reaches the hard limit; 004 §II-D and
+  §III-B exclude both, and so does the dataset here).
+* :func:`grasp_type_trial`, :func:`classifier_specs`: the sweep trial and its specs.
 """
 
 from __future__ import annotations
@@ -45,7 +25,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
 from workbench.core.sweep import TrialSpec
-from workbench.devices.frog.diagram import FrogConfig, FrogDiagram, build_frog_diagram
+from workbench.devices.frog.diagram import (
+    FrogConfig,
+    FrogDiagram,
+    FrogFixture,
+    build_frog_diagram,
+)
 from workbench.devices.frog.grasp_type import GRASP_TYPES, instantaneous_stiffness, max_stiffness
 from workbench.devices.frog.model import FrogGeometry
 from workbench.devices.frog.params.objects import TEST, TRAINING, GraspTrial
@@ -69,7 +54,7 @@ __all__ = [
     "no_contact_trace",
     "object_centre_height",
     "observed_grasp_type",
-    "placed_config",
+    "placed_fixture",
     "run_hard_grasp",
     "trial_pose",
 ]
@@ -163,23 +148,17 @@ def trial_pose(seed: int) -> tuple[float, float, float, float]:
     return float(dx), float(dy), float(dz), float(yaw)
 
 
-def placed_config(
+def placed_fixture(
     obj: ObjectSpec,
     grasp_type: str,
     pose: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
-    base: FrogConfig | None = None,
-) -> FrogConfig:
-    """Hard-grasp FrogConfig with ``obj`` placed for ``grasp_type``, offset by ``pose``."""
-    base = FrogConfig() if base is None else base
+    geometry: FrogGeometry | None = None,
+) -> FrogFixture:
+    """``obj`` welded where it produces ``grasp_type`` (:func:`object_centre_height` of
+    ``geometry``), offset by ``pose`` = (dx, dy, dz [m], yaw [rad])."""
     dx, dy, dz, yaw = pose
-    z = object_centre_height(obj, grasp_type, base.geometry) + dz
-    return dataclasses.replace(
-        base,
-        mode="hard",
-        grasp_object=obj,
-        object_position=(dx, dy, z),
-        object_rpy=(0.0, 0.0, yaw),
-    )
+    z = object_centre_height(obj, grasp_type, geometry) + dz
+    return FrogFixture(obj, position=(dx, dy, z), rpy=(0.0, 0.0, yaw))
 
 
 def _grasp_run(frog: FrogDiagram, simulator: Simulator) -> GraspRun:
@@ -200,8 +179,11 @@ def _grasp_run(frog: FrogDiagram, simulator: Simulator) -> GraspRun:
     )
 
 
-def run_hard_grasp(config: FrogConfig, max_duration: float = MAX_DURATION) -> GraspRun:
-    """Hard grasp until the tension has been at the limit for SETTLE_TIME, or ``max_duration``.
+def run_hard_grasp(
+    config: FrogConfig, fixture: FrogFixture | None = None, max_duration: float = MAX_DURATION
+) -> GraspRun:
+    """Hard grasp of ``fixture``'s object (None: no object) until the tension has been at the
+    limit for SETTLE_TIME, or ``max_duration``.
 
     The spool-side tension [N] is watched every step; the closing stops SETTLE_TIME [s] after it
     first reaches SATURATION * f_max (004 §II-C: the hard mode pulls with f_max = 10 N).
@@ -210,9 +192,9 @@ def run_hard_grasp(config: FrogConfig, max_duration: float = MAX_DURATION) -> Gr
         raise ValueError(f"run_hard_grasp needs config.mode = 'hard', got {config.mode!r}.")
     if not (math.isfinite(max_duration) and max_duration > 0):
         raise ValueError(f"max_duration = {max_duration!r} s must be finite and > 0 s.")
-    frog = build_frog_diagram(config)
+    frog = build_frog_diagram(config, fixture)
     simulator = Simulator(frog.diagram)
-    tension_port = frog.port("tension")
+    tension_port = frog.port("frog.tension")
     reached: list[float] = []
 
     def monitor(root) -> EventStatus:
@@ -304,9 +286,9 @@ def grasp_type_trial(params: dict, seed: int) -> dict:
     """
     dataset, entry, intended, trial = _check_params(params)
     overrides = {k: float(params[k]) for k in SENSITIVITY_KEYS if params.get(k) is not None}
-    base = FrogConfig(**overrides)  # validates the sensitivity overrides
-    config = placed_config(entry.obj, intended, trial_pose(seed), base)
-    run = run_hard_grasp(config)
+    config = FrogConfig(**overrides)  # validates the sensitivity overrides
+    fixture = placed_fixture(entry.obj, intended, trial_pose(seed), config.geometry)
+    run = run_hard_grasp(config, fixture)
     observed, fingers = observed_grasp_type(run, config.f_max)
     try:
         k_max: float | None = max_stiffness(run.cable_position, run.tension[:, 0], config.f_max)
@@ -322,8 +304,8 @@ def grasp_type_trial(params: dict, seed: int) -> dict:
         "finger_types": fingers,
         "peak_tension": float(np.max(run.tension[:, 0])),
         "duration": float(run.time[-1]),
-        "object_position": [float(x) for x in config.object_position],
-        "object_rpy": [float(x) for x in config.object_rpy],
+        "object_position": [float(x) for x in fixture.position],
+        "object_rpy": [float(x) for x in fixture.rpy],
         "trace": _trace(run),
     }
 
@@ -372,8 +354,7 @@ class ClosingTrace:
 def no_contact_trace(duration: float = 5.0, config: FrogConfig | None = None) -> ClosingTrace:
     """The free hard closing of 004 Fig. 4b-c (green): no object, ``duration`` [s]."""
     base = FrogConfig() if config is None else config
-    cfg = dataclasses.replace(base, mode="hard", grasp_object=None)
-    run = run_hard_grasp(cfg, max_duration=duration)
+    run = run_hard_grasp(dataclasses.replace(base, mode="hard"), max_duration=duration)
     p, f = run.cable_position, run.tension[:, 0]
     return ClosingTrace(p, f, instantaneous_stiffness(p, f))
 

@@ -1,16 +1,15 @@
 """FROG holding-force and lifting rigs (004 §III-A, Fig. 6; §III-C, Fig. 7).
 
 * :func:`pull_test`: the virtual Instron 5944 of 004 Fig. 6a. FROG is fixed, the object hangs on
-  the crosshead (``FrogConfig(object_mount="pull")``), is lowered into the open gripper until
-  just before contact (:func:`~workbench.devices.frog.diagram.placement_height`), grasped in the
-  hard or
-  soft mode and pulled out along W +z at a set speed. The load cell is the crosshead effort; the
-  holding force is that effort minus the object weight (a load cell zeroed with the object
-  hanging free). The test stops when the force exceeds the limit (250 N) or the object has left
-  the gripper.
+  the crosshead (``FrogFixture(mount="pull")`` with a ``PullTester``), is lowered into the open
+  gripper until just before contact (:func:`~workbench.devices.frog.diagram.placement_height`),
+  grasped in the hard or soft mode and pulled out along W +z at a set speed. The load cell is the
+  crosshead effort; the holding force is that effort minus the object weight (a load cell zeroed
+  with the object hanging free). The test stops when the force exceeds the limit (250 N) or the
+  object has left the gripper.
 * :func:`lift_test`: the fragile-object grasp (004 §III-C): the object sits still in a locked
-  fixture (``object_mount="free"``, a stand-in for the table), is grasped, then released; it is
-  "lifted" if it moves less than ``LIFT_DROP_THRESHOLD`` over ``LIFT_HOLD_TIME``.
+  fixture (``FrogFixture(mount="free")``, a stand-in for the table), is grasped, then released;
+  it is "lifted" if it moves less than ``LIFT_DROP_THRESHOLD`` over ``LIFT_HOLD_TIME``.
 * :func:`regrasp_test`: the quasi-static check of 004 §III-A (four 120 s measurements, each
   followed by a regrasp held 300 s; 23 min) in a shortened, equivalent form (see its docstring).
 * :func:`holding_trial`, :func:`lift_trial`, :func:`regrasp_trial`: module-level sweep trials.
@@ -33,6 +32,8 @@ from workbench.core.arrays import readonly
 from workbench.devices.frog.diagram import (
     FrogConfig,
     FrogDiagram,
+    FrogFixture,
+    PullTester,
     build_frog_diagram,
     central_object_position,
     placement_height,
@@ -114,20 +115,30 @@ def seeded_placement(seed: int) -> tuple[float, float, float]:
     return float(dx), float(dy), float(yaw)
 
 
-def _mode_config(mode: str, base: FrogConfig | None, **changes) -> FrogConfig:
+def _mode_config(mode: str, base: FrogConfig | None) -> FrogConfig:
+    """``base`` in ``mode``; soft: eps = SOFT_EPSILON and f_nc measured on ``base``."""
     base = FrogConfig() if base is None else base
-    changes["mode"] = mode
+    changes: dict[str, object] = {"mode": mode}
     if mode == "soft":
-        table_base = dataclasses.replace(
-            base, grasp_object=None, object_mount="weld", mode="hard", epsilon=SOFT_EPSILON
-        )
-        table = _table(table_base)
+        table = _table(dataclasses.replace(base, mode="hard", epsilon=SOFT_EPSILON))
         changes.update(
             f_nc_position=tuple(table.position),
             f_nc_tension=tuple(table.tension),
             epsilon=SOFT_EPSILON,
         )
     return dataclasses.replace(base, **changes)
+
+
+def _pull_fixture(
+    obj: ObjectSpec,
+    position: tuple[float, float, float],
+    rpy: tuple[float, float, float],
+    speed: float,
+    start: float,
+) -> FrogFixture:
+    """``obj`` on the crosshead at ``position``, pulled at ``speed`` [m/s] from ``start`` [s]."""
+    pull = PullTester(speed=speed, start=start)
+    return FrogFixture(obj, position=position, rpy=rpy, mount="pull", pull=pull)
 
 
 def _touching(force: np.ndarray, n: int) -> dict[str, tuple[bool, ...]]:
@@ -230,7 +241,7 @@ def pull_test(
         max_extension: [m] stop after this extension; None: when the object bottom is
             FINGER_TOP_MARGIN above the highest point a finger can reach.
         placement: (dx [m], dy [m], yaw [rad]) instead of the seeded one.
-        config: base FrogConfig (mode, object, mount and pull fields are overridden).
+        config: the gripper (its mode is overridden; the fixture is this rig's).
     """
     _check_mode(mode)
     if not (math.isfinite(speed) and 0 < speed <= 0.5):
@@ -240,35 +251,26 @@ def pull_test(
     if not (math.isfinite(grasp_time) and grasp_time > 0):
         raise ValueError(f"grasp_time = {grasp_time!r} s must be > 0.")
     dx, dy, yaw = seeded_placement(seed) if placement is None else placement
-    base = FrogConfig() if config is None else config
-    base = dataclasses.replace(base, grasp_object=obj, object_mount="pull")  # validates
+    FrogFixture(obj, mount="pull")  # validates the object before the placement search
     rpy = (0.0, 0.0, yaw)
     z0 = placement_height(obj, clearance=PLACEMENT_CLEARANCE, lateral=(dx, dy), rpy=rpy)
-    cfg = _mode_config(
-        mode,
-        base,
-        grasp_object=obj,
-        object_mount="pull",
-        object_position=(dx, dy, z0),
-        object_rpy=rpy,
-        pull_speed=speed,
-        pull_start=grasp_time,
-    )
+    cfg = _mode_config(mode, config)
+    fixture = _pull_fixture(obj, (dx, dy, z0), rpy, speed, grasp_time)
     g = cfg.geometry
     if max_extension is None:
         finger_top = g.flexure_height + g.finger_length
         max_extension = finger_top + FINGER_TOP_MARGIN - (z0 - obj.height / 2)
     if not (math.isfinite(max_extension) and max_extension > 0):
         raise ValueError(f"max_extension = {max_extension!r} m must be > 0.")
-    frog = build_frog_diagram(cfg)
+    frog = build_frog_diagram(cfg, fixture)
     simulator = Simulator(frog.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(grasp_time)
     context = simulator.get_context()
     n = g.finger_count
     weight = obj.mass * 9.81
-    contact0 = np.array(frog.port("finger_contact_force").Eval(context))
-    tension0 = float(frog.port("tension").Eval(context)[0])
+    contact0 = np.array(frog.port("frog.finger_contact_force").Eval(context))
+    tension0 = float(frog.port("frog.tension").Eval(context)[0])
     x_index = int(frog.object_position_indices()[0])
     plant = frog.plant
     dt_check = CHECK_TRAVEL / speed
@@ -280,8 +282,8 @@ def pull_test(
         t += dt_check
         simulator.AdvanceTo(t)
         x = float(plant.GetPositions(plant.GetMyContextFromRoot(context))[x_index])
-        force = float(frog.port("pull_force").Eval(context)[0]) - weight
-        touching = float(frog.port("finger_contact_force").Eval(context).sum())
+        force = float(frog.port("pull_tester.force").Eval(context)[0]) - weight
+        touching = float(frog.port("frog.finger_contact_force").Eval(context).sum())
         if touching > CONTACT_THRESHOLD:
             contact_seen, last_contact_x = True, x
         if force > force_limit:
@@ -400,28 +402,21 @@ def lift_test(
         raise ValueError(f"grasp_time = {grasp_time!r} s must be > 0.")
     dx, dy, yaw = seeded_placement(seed)
     x0, y0, z0 = central_object_position()
-    cfg = _mode_config(
-        mode,
-        config,
-        grasp_object=obj,
-        object_mount="free",
-        object_position=(x0 + dx, y0 + dy, z0),
-        object_rpy=(0.0, 0.0, yaw),
-    )
-    frog = build_frog_diagram(cfg)
+    fixture = FrogFixture(obj, position=(x0 + dx, y0 + dy, z0), rpy=(0.0, 0.0, yaw), mount="free")
+    frog = build_frog_diagram(_mode_config(mode, config), fixture)
     simulator = Simulator(frog.diagram)
     context = simulator.get_context()
     frog.set_object_locked(context, True)
     simulator.Initialize()
     simulator.AdvanceTo(grasp_time)
-    link_force = np.array(frog.port("finger_contact_force").Eval(context))
+    link_force = np.array(frog.port("frog.finger_contact_force").Eval(context))
     plant = frog.plant
     z_index = int(frog.object_position_indices()[-1])
     z_release = float(plant.GetPositions(plant.GetMyContextFromRoot(context))[z_index])
     frog.set_object_locked(context, False)
     simulator.AdvanceTo(grasp_time + hold_time)
     z_end = float(plant.GetPositions(plant.GetMyContextFromRoot(context))[z_index])
-    touched = float(frog.port("finger_contact_force").Eval(context).sum()) > CONTACT_THRESHOLD
+    touched = float(frog.port("frog.finger_contact_force").Eval(context).sum()) > CONTACT_THRESHOLD
     log = frog.contact_log.FindLog(context)
     total = log.data().sum(axis=0)
     peak = float(total.max())
@@ -526,17 +521,8 @@ def regrasp_test(
     for k in range(measurements):
         hold = 0.0 if k == 0 else REGRASP_HOLD_TIME
         pull_start = GRASP_TIME + (SETTLE_TIME if hold > 0 else 0.0)
-        cfg = _mode_config(
-            mode,
-            None,
-            grasp_object=obj,
-            object_mount="pull",
-            object_position=(dx, dy, z0),
-            object_rpy=rpy,
-            pull_speed=speed,
-            pull_start=pull_start,
-        )
-        frog = build_frog_diagram(cfg)
+        fixture = _pull_fixture(obj, (dx, dy, z0), rpy, speed, pull_start)
+        frog = build_frog_diagram(_mode_config(mode, None), fixture)
         maxwell = frog.flexures
         assert maxwell is not None
         tau = np.array([p.tau_branch for p in maxwell.params])
@@ -602,7 +588,7 @@ def _finish_pull(
         t += CHECK_TRAVEL / speed
         simulator.AdvanceTo(t)
         x = float(plant.GetPositions(plant.GetMyContextFromRoot(context))[x_index])
-        if float(frog.port("finger_contact_force").Eval(context).sum()) > CONTACT_THRESHOLD:
+        if float(frog.port("frog.finger_contact_force").Eval(context).sum()) > CONTACT_THRESHOLD:
             last_contact_x = x
         if x - last_contact_x >= EXIT_TRAVEL or x > 0.2:
             break

@@ -1,11 +1,10 @@
 """Virtual torsion tester of 004 §II-B, Fig. 3a: a servo twists a flexure, a sensor reads torque.
 
 The rig is a small Drake Diagram: a ``TrajectorySource`` (the servo angle, zero-order held at the
-sensor's sample instants) -> :class:`~workbench.devices.frog.systems.maxwell_joint.MaxwellJoints` ->
-a
-``VectorLogSink`` sampling the flexure torque at the same instants. The model's time step is the
-sensor's sample period; its exponential update is exact for a held angle, so the record is the
-exact sampled response of the continuous model to the zero-order-held servo angle.
+sensor's sample instants) -> :class:`~workbench.devices.frog.systems.maxwell_joint.MaxwellJoints`
+-> a ``VectorLogSink`` sampling the flexure torque at the same instants. The model's time step is
+the sensor's sample period; its exponential update is exact for a held angle, so the record is
+the exact sampled response of the continuous model to the zero-order-held servo angle.
 
 Modelled hardware (all ASSUMPTION, 004 names the parts only):
 
@@ -22,6 +21,7 @@ Modelled hardware (all ASSUMPTION, 004 names the parts only):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -32,7 +32,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from workbench.devices.frog.params.flexure import MaxwellParams
+from workbench.core.quantity import part, quantity, relation, validate
+from workbench.devices.frog.params.flexure import FROG_PROXIMAL_FLEXURE, MaxwellParams
 from workbench.devices.frog.systems.maxwell_joint import MaxwellJoints
 
 # ASSUMPTION: lumped torque noise [N m], see the module docstring (004 §II-B MSE 1.2e-5 N^2 m^2).
@@ -40,14 +41,6 @@ DEFAULT_TORQUE_NOISE = 3.4e-3
 # ASSUMPTION: 50 Hz sampling: 200 samples per period at the chirp's top 0.25 Hz, and a 4000 s
 # chirp stays at 2e5 samples. (The ATI DAQ can sample much faster.)
 DEFAULT_SAMPLE_RATE = 50.0
-
-
-def _positive(name: str, value: float, unit: str) -> float:
-    if not isinstance(value, (int, float)) or isinstance(value, bool):
-        raise ValueError(f"{name} = {value!r} must be a real number in (0, inf) {unit}.")
-    if not (math.isfinite(value) and value > 0):
-        raise ValueError(f"{name} = {value!r} {unit} is outside its valid range (0, inf) {unit}.")
-    return float(value)
 
 
 @dataclass(frozen=True)
@@ -66,24 +59,29 @@ class ChirpSignal:
         duration: [s] length of the sweep.
     """
 
-    f_start: float = 0.25  # [Hz] 004 §II-B
-    f_end: float = 0.0005  # [Hz] 004 §II-B
-    amplitude: float = 0.35  # [rad] 004 §II-B
-    offset: float = math.pi / 4  # [rad] 004 §II-B
-    duration: float = 4000.0  # [s] ASSUMPTION: see docstring
+    f_start: float = quantity(0.25, unit="Hz", low=0.0, low_open=True, source="004 §II-B")
+    f_end: float = quantity(0.0005, unit="Hz", low=0.0, low_open=True, source="004 §II-B")
+    amplitude: float = quantity(0.35, unit="rad", low=0.0, low_open=True, source="004 §II-B")
+    offset: float = quantity(math.pi / 4, unit="rad", source="004 §II-B")
+    duration: float = quantity(
+        4000.0,
+        unit="s",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: ~3 cycles in the slowest decade (class docstring)",
+    )
 
     def __post_init__(self) -> None:
-        _positive("ChirpSignal.f_start", self.f_start, "Hz")
-        _positive("ChirpSignal.f_end", self.f_end, "Hz")
-        _positive("ChirpSignal.amplitude", self.amplitude, "rad")
-        _positive("ChirpSignal.duration", self.duration, "s")
+        validate(self)
+
+    @relation
+    def _sweeps_downwards(self) -> str | None:
         if not self.f_end < self.f_start:
-            raise ValueError(
-                f"ChirpSignal: f_end = {self.f_end!r} Hz must be below f_start = "
-                f"{self.f_start!r} Hz (the sweep runs downwards, 004 §II-B)."
+            return (
+                f"f_end = {self.f_end!r} Hz must be below f_start = {self.f_start!r} Hz (the "
+                "sweep runs downwards, 004 §II-B)."
             )
-        if not (isinstance(self.offset, (int, float)) and math.isfinite(self.offset)):
-            raise ValueError(f"ChirpSignal.offset = {self.offset!r} rad must be finite.")
+        return None
 
     @classmethod
     def quick(cls) -> ChirpSignal:
@@ -104,13 +102,13 @@ class ChirpSignal:
 class StepSignal:
     """Step from a relaxed flexure at 0 to ``angle`` at t = 0, held ``duration`` (004 Fig. 3c)."""
 
-    angle: float = math.pi / 4  # [rad] 004 §II-B
-    duration: float = 500.0  # [s] 004 §II-B ("over 500 seconds")
+    angle: float = quantity(math.pi / 4, unit="rad", source="004 §II-B")
+    duration: float = quantity(
+        500.0, unit="s", low=0.0, low_open=True, source="004 §II-B ('over 500 seconds')"
+    )
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.angle, (int, float)) and math.isfinite(self.angle)):
-            raise ValueError(f"StepSignal.angle = {self.angle!r} rad must be finite.")
-        _positive("StepSignal.duration", self.duration, "s")
+        validate(self)
 
 
 @dataclass(frozen=True)
@@ -122,31 +120,44 @@ class StaircaseSignal:
 
     Attributes:
         max_angle: [rad] last angle of the staircase.
-        increment: [rad] angle step, > 0.
+        increment: [rad] angle step, > 0, <= max_angle.
         hold: [s] time at each angle, > average.
         average: [s] averaging window at the end of each hold, > 0.
     """
 
-    max_angle: float = 1.6  # [rad] ASSUMPTION: beyond the 1.25 rad knee of Fig. 3b
-    increment: float = 0.05  # [rad]
-    hold: float = 300.0  # [s]
-    average: float = 40.0  # [s]
+    max_angle: float = quantity(
+        1.6,
+        unit="rad",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: beyond the 1.25 rad knee of 004 Fig. 3b",
+    )
+    increment: float = quantity(
+        0.05, unit="rad", low=0.0, low_open=True, source="ASSUMPTION: 33 steps to 1.6 rad"
+    )
+    hold: float = quantity(
+        300.0, unit="s", low=0.0, low_open=True, source="ASSUMPTION: 3 tau_slow (class docstring)"
+    )
+    average: float = quantity(
+        40.0, unit="s", low=0.0, low_open=True, source="ASSUMPTION: end-of-hold window"
+    )
 
     def __post_init__(self) -> None:
-        _positive("StaircaseSignal.max_angle", self.max_angle, "rad")
-        _positive("StaircaseSignal.increment", self.increment, "rad")
-        _positive("StaircaseSignal.hold", self.hold, "s")
-        _positive("StaircaseSignal.average", self.average, "s")
+        validate(self)
+
+    @relation
+    def _increment_fits(self) -> str | None:
         if self.increment > self.max_angle:
-            raise ValueError(
-                f"StaircaseSignal.increment = {self.increment!r} rad must be <= max_angle = "
-                f"{self.max_angle!r} rad."
+            return (
+                f"increment = {self.increment!r} rad must be <= max_angle = {self.max_angle!r} rad."
             )
+        return None
+
+    @relation
+    def _average_within_hold(self) -> str | None:
         if self.average >= self.hold:
-            raise ValueError(
-                f"StaircaseSignal.average = {self.average!r} s must be shorter than hold = "
-                f"{self.hold!r} s."
-            )
+            return f"average = {self.average!r} s must be shorter than hold = {self.hold!r} s."
+        return None
 
     @property
     def angles(self) -> np.ndarray:
@@ -188,37 +199,50 @@ class StaircaseRecord:
     record: TorsionRecord
 
 
+@dataclass(frozen=True)
 class TorsionTester:
     """The virtual torsion tester (004 Fig. 3a) around one flexure.
 
-    Args:
+    Attributes:
         params: the flexure under test (the "true" flexure).
         sample_rate: [Hz] sensor sample rate; also the model's time step 1 / sample_rate.
         torque_noise: [N m] standard deviation of the sensor noise, >= 0.
         servo_time_constant: [s] first-order servo lag, >= 0 (0: the angle follows exactly).
     """
 
-    def __init__(
-        self,
-        params: MaxwellParams,
-        sample_rate: float = DEFAULT_SAMPLE_RATE,
-        torque_noise: float = DEFAULT_TORQUE_NOISE,
-        servo_time_constant: float = 0.0,
-    ) -> None:
-        if not isinstance(params, MaxwellParams):
-            raise ValueError(f"params = {params!r} must be a MaxwellParams.")
-        self.params = params
-        self.sample_rate = _positive("sample_rate", sample_rate, "Hz")
-        for name, value in (
-            ("torque_noise", torque_noise),
-            ("servo_time_constant", servo_time_constant),
-        ):
-            unit = "N m" if name == "torque_noise" else "s"
-            ok = isinstance(value, (int, float)) and math.isfinite(value) and value >= 0
-            if not ok:
-                raise ValueError(f"{name} = {value!r} {unit} must be finite and in [0, inf).")
-        self.torque_noise = float(torque_noise)
-        self.servo_time_constant = float(servo_time_constant)
+    params: MaxwellParams = part(
+        MaxwellParams,
+        default=FROG_PROXIMAL_FLEXURE,
+        source="FROG's calibrated flexure, 004 §II-B",
+    )
+    sample_rate: float = quantity(
+        DEFAULT_SAMPLE_RATE,
+        unit="Hz",
+        low=0.0,
+        low_open=True,
+        source="ASSUMPTION: see DEFAULT_SAMPLE_RATE",
+    )
+    torque_noise: float = quantity(
+        DEFAULT_TORQUE_NOISE,
+        unit="N m",
+        low=0.0,
+        source="ASSUMPTION: lumped noise, calibrated on 004 §II-B's MSE (module docstring)",
+    )
+    servo_time_constant: float = quantity(
+        0.0,
+        unit="s",
+        low=0.0,
+        source="ASSUMPTION: the MX-28 position loop is fast against <= 0.25 Hz signals",
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
+
+    def _at_rate(self, sample_rate: float | None) -> float:
+        """[Hz] ``sample_rate`` (validated like the field) or the tester's own."""
+        if sample_rate is None:
+            return self.sample_rate
+        return dataclasses.replace(self, sample_rate=sample_rate).sample_rate
 
     # --- simulation through the LeafSystem
     def simulate(
@@ -237,9 +261,7 @@ class TorsionTester:
             sample_rate: [Hz] override of the tester's sample rate.
         """
         params = self.params if params is None else params
-        rate = (
-            self.sample_rate if sample_rate is None else _positive("sample_rate", sample_rate, "Hz")
-        )
+        rate = self._at_rate(sample_rate)
         angle = np.asarray(angle, dtype=float)
         if angle.ndim != 1 or angle.size < 2 or not np.all(np.isfinite(angle)):
             raise ValueError(
@@ -315,7 +337,7 @@ class TorsionTester:
         torque then has noise torque_noise / sqrt(average * sample_rate) ~ 2.4e-4 N m.
         """
         signal = StaircaseSignal() if signal is None else signal
-        rate = _positive("sample_rate", sample_rate, "Hz")
+        rate = self._at_rate(sample_rate)
         per_hold = round(signal.hold * rate)
         window = round(signal.average * rate)
         if window < 1:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 __all__ = ["EXPERIMENT_POSE", "HapticHandParams"]
 
@@ -287,13 +287,14 @@ class HapticHandParams:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _joint_ranges(self) -> str | None:
         for k in (1, 2, 3):
             lo, hi = getattr(self, f"q{k}_lower"), getattr(self, f"q{k}_upper")
             if not lo < hi:
-                raise ValueError(
-                    f"HapticHandParams: q{k}_lower = {lo:g} rad must be below q{k}_upper = "
-                    f"{hi:g} rad."
-                )
+                return f"q{k}_lower = {lo:g} rad must be below q{k}_upper = {hi:g} rad."
+        return None
 
     @property
     def azimuths(self) -> tuple[float, float, float]:

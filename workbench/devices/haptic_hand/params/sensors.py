@@ -1,48 +1,20 @@
 """Haptic-hand devices of 003: FlexiForce A201-25 fingertip sensor, Dynamixel XL330-M288-T motor.
 
-Source: ``003_01b0e4e06cd5c456.txt``. Each finger of the 3-finger hand carries a FlexiForce
-A201-25 piezoresistive pad (003 §II-A, Fig. 1) read by an Arduino UNO through an MCP6004 circuit
-with R = 100 kOhm, C = 47 pF and +-5 V batteries (003 §II-A, Fig. 2), and is driven by three
-Dynamixel XL330-M288-T motors in current-based position control mode (003 §II-A, §II-C).
+Source: ``003_01b0e4e06cd5c456.txt`` §II-A (Fig. 1, 2: the pad read by an Arduino UNO through an
+MCP6004 circuit, R = 100 kOhm, C = 47 pF), §II-C, §III. The derivations and decisions below in
+full: ``urdf/haptic_hand/README.md``, "Sensor and motor models".
 
-FlexiForce read-out (003 §III-A, eq. 4), the calibration fitted to weights on the pad:
+FlexiForce read-out (003 §III-A, eq. 4):
 
     V = a F^2 + b F + c,    a = 0.0043 V/N^2, b = 0.2207 V/N, c = -0.3724 V
     F = (-b + sqrt(b^2 - 4 a (c - V))) / (2 a)   (the root with F >= 0, 003 eq. 4 line 2)
 
-Worked values: V(2 N) = 0.0172 + 0.4414 - 0.3724 = 0.0862 V (the dead-zone edge); eq. 4 crosses
-0 V at F0 = (-b + sqrt(b^2 - 4 a c)) / (2 a) = 1.635 N; the 5 V ADC reference is reached at
-F = (-b + sqrt(b^2 - 4 a (c - 5))) / (2 a) = 18.02 N, far below the A201-25 rating
-25 lbf = 111.2 N, so the circuit, not the pad, bounds the usable range to [2, 18.02] N.
+V(2 N) = 0.0862 V; the 5 V ADC reference is reached at 18.02 N. Dead zone (decided here): 0 V
+for F < 2 N (003 §III-A: the sensor "does not return a value"), eq. 4 above.
 
-Dead zone (decided here): below 2 N "the force sensor ... does not return a value" (003 §III-A).
-The unloaded pad is an open circuit (resistance -> infinity), so the inverting amplifier of Fig. 2
-outputs 0 V; the negative c of eq. 4 is an artefact of fitting a quadratic to the loaded range
-(it would predict -0.37 V at no load, which the circuit does not produce). The model therefore
-outputs exactly 0 V for F < 2 N and eq. 4 for F >= 2 N: a step of 0.0862 V (17 ADC counts) at the
-edge, which is what "does not return a value" looks like on the ADC. Negative analog voltages
-(from noise near the edge) read 0 counts: the UNO ADC converts 0..5 V only.
-
-Dynamixel XL330-M288-T (ROBOTIS e-Manual, XL330-M288-T specifications and control table): stall
-torque 0.60 N m at 6.0 V, 1.74 A (the 0.6 N m of 003 §II-A); Current Limit(38) 0..1750, unit
-about 1 mA; gear ratio 288.4:1; no-load speed 123 rev/min at 6.0 V; Position P Gain(84) = 400,
-Position I/D Gain = 0 by default; encoder 4096 pulse/rev.
-
-Current-torque map (003 §III-B: the XC330 datasheet torque-current function "is not linear. So we
-cannot use tau = K I", eq. 5). ASSUMPTION, shape chosen here (the paper identifies it with a
-network and publishes no curve):
-
-    tau(I) = sign(I) tau_s tanh(max(|I| - I_db, 0) / I_s)
-
-a dead band I_db (current spent on the gear train's static friction before any torque reaches
-the horn) followed by a saturating branch (flux saturation and rising gear losses at high
-current bend the measured curve below its small-current tangent). The two shape parameters are
-the dead band I_db = 0.05 A and the saturation argument x_L = (I_lim - I_db) / I_s = 1 at the
-current limit; tau_s and I_s follow from tau(I_lim) = tau_stall:
-
-    I_s = (1.75 - 0.05) / 1 = 1.70 A,   tau_s = 0.6 / tanh(1) = 0.78778 N m,
-    tangent at the dead-band edge tau_s / I_s = 0.46340 N m/A,
-    secant to the limit 0.6 / 1.75 = 0.34286 N m/A = 0.73987 x the tangent.
+XL330-M288-T current-torque map (003 §III-B: "is not linear", eq. 5; ASSUMPTION, shape chosen
+here): tau(I) = sign(I) tau_s tanh(max(|I| - I_db, 0) / I_s), I_db = 0.05 A, I_s = 1.70 A,
+tau_s = 0.6 / tanh(1) = 0.78778 N m (tau(1.75 A) = 0.6 N m, the stall torque).
 
 This module imports nothing of the workbench beyond :mod:`workbench.core.quantity` (bottom layer).
 """
@@ -54,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 __all__ = [
     "LBF",
@@ -175,23 +147,35 @@ class FlexiForceParams:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _dead_zone_below_range(self) -> str | None:
         if self.dead_zone_force >= self.force_max:
-            raise ValueError(
-                f"FlexiForceParams.dead_zone_force = {self.dead_zone_force!r} N must be below "
+            return (
+                f"dead_zone_force = {self.dead_zone_force!r} N must be below "
                 f"force_max = {self.force_max!r} N."
             )
+        return None
+
+    @relation
+    def _eq4_positive_at_the_dead_zone_edge(self) -> str | None:
         if self.dead_zone_voltage < 0.0:
-            raise ValueError(
-                f"FlexiForceParams: eq. 4 at the dead-zone edge {self.dead_zone_force:g} N is "
+            return (
+                f"eq. 4 at the dead-zone edge {self.dead_zone_force:g} N is "
                 f"{self.dead_zone_voltage:.4g} V < 0; raise dead_zone_force above the zero "
                 f"crossing {self.zero_crossing_force:.4g} N or refit a, b, c (003 eq. 4)."
             )
+        return None
+
+    @relation
+    def _static_read_out(self) -> str | None:
         if 10.0 * self.filter_time_constant > self.sample_period:
-            raise ValueError(
-                f"FlexiForceParams: the RC filter time constant R C = "
-                f"{self.filter_time_constant:.3g} s is not << sample_period = "
-                f"{self.sample_period!r} s; the static read-out model needs R C < period / 10."
+            return (
+                f"the RC filter time constant R C = {self.filter_time_constant:.3g} s is not << "
+                f"sample_period = {self.sample_period!r} s; the static read-out model needs "
+                "R C < period / 10."
             )
+        return None
 
     @property
     def filter_time_constant(self) -> float:
@@ -245,7 +229,8 @@ def _eq4_inverse(v: np.ndarray, p: FlexiForceParams) -> np.ndarray:
 def voltage_from_force(force: ArrayLike, params: FlexiForceParams | None = None) -> ArrayLike:
     """[V] the read-out voltage of a pad loaded with normal force ``force`` [N] (003 eq. 4).
 
-    V = a F^2 + b F + c for F >= dead_zone_force, and 0 V in the dead zone (module docstring).
+    V = a F^2 + b F + c for F >= dead_zone_force, and 0 V in the dead zone (module docstring;
+    why: urdf/haptic_hand/README.md).
     This is the calibrated characteristic; the circuit/ADC clip at ``adc_reference`` (reached at
     ``saturation_force``) is applied by the sensor system and :func:`adc_counts_from_voltage`.
 
@@ -388,11 +373,15 @@ class DynamixelXL330Params:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _dead_band_below_limit(self) -> str | None:
         if not self.dead_band_current < self.current_limit:
-            raise ValueError(
-                f"DynamixelXL330Params.dead_band_current = {self.dead_band_current!r} A must be "
-                f"below current_limit = {self.current_limit!r} A."
+            return (
+                f"dead_band_current = {self.dead_band_current!r} A must be below "
+                f"current_limit = {self.current_limit!r} A."
             )
+        return None
 
     @property
     def saturation_current(self) -> float:

@@ -1,28 +1,20 @@
 """n Dynamixel XL330-M288-T motors: current-based position control or current mode (003 §II-C).
 
 003 §II-C drives the motors in "current-based position control mode with reference current and
-encoder positions" (Dynamixel Operating Mode 5): the motor's position loop turns the position
-error into a current, limited by the Goal Current, and its current loop makes that current. The
-003 force controller (eq. 7, I = I_d + K_p F_e + K_i int F_e + K_d dF_e/dt) commands a current
-directly; ``current_mode=True`` declares that interface (Operating Mode 0) instead.
-
-Per motor, at each update (period h, ``time_step``), with (q, v) from ``joint_state``:
+encoder positions" (Dynamixel Operating Mode 5); ``current_mode=True`` declares the direct
+current interface of the 003 force controller (eq. 7; Operating Mode 0) instead. Per motor, at
+each update (period h, ``time_step``), with (q, v) from ``joint_state``:
 
     position mode:  I_req = K_p (q_goal - q) - K_d v,   clamped to |I| <= min(I_goal, I_lim)
     current mode:   I_req = I_cmd,                        clamped to |I| <= I_lim
     voltage limit:  if I v > 0 (motoring), |I| <= I_lim max(0, 1 - |v| / omega_0)
 
-The voltage limit is the DC-motor line V_supply = R I + k_e omega: with the stall current at the
-supply equal to the limit (e-Manual: 0.60 N m at 6.0 V, 1.74 A ~ 1.75 A), the current the drive
-can push falls linearly to zero at the no-load speed omega_0 = 123 rev/min = 12.88 rad/s; braking
-(I v < 0) is not limited by it. This is the motor's speed limit. The current is held until the
-next update (zero-order hold, no direct feedthrough) and the horn torque is the nonlinear map
-tau(I) of :func:`workbench.devices.haptic_hand.params.sensors.torque_from_current` (003 §III-B: not
-tau = K I). Each active clamp is recorded (:data:`SATURATION_KINDS`); a negative goal current or a
-non-finite input is bad input (ValueError).
-
-Update period (ASSUMPTION): 1 ms, the motor's own control loop; the U2D2 bus (003 §II-B) only
-refreshes the goals, at a slower rate that belongs to the host controller.
+(the DC-motor line V = R I + k_e omega with the stall current at the limit, e-Manual: 0.60 N m
+at 6.0 V, 1.74 A; omega_0 = 123 rev/min). The current is held until the next update and the
+horn torque is tau(I) of :func:`workbench.devices.haptic_hand.params.sensors.torque_from_current`
+(003 §III-B). Each active clamp is recorded (:data:`SATURATION_KINDS`); a negative goal current or
+a non-finite input is a ValueError. Update period 1 ms (ASSUMPTION, the motor's own loop);
+details: ``urdf/haptic_hand/README.md``, "Dynamixel motor model".
 """
 
 from __future__ import annotations

@@ -8,18 +8,13 @@ F_k [N] from the input port:
     N_k   = clip(floor(V_k 2^bits / V_ref), 0, 2^bits - 1)     UNO analogRead counts
     d_k+1 = d_k + (d_target - d_k)(1 - exp(-h / tau))         creep of the reading
 
-with V_eq4 = a F^2 + b F + c (003 eq. 4), n_k ~ N(0, 1) drawn from the generator seeded with
-(seed, k) (same seed, same samples, whatever the context history), d_target = drift_fraction and
-tau = drift_time_constant while loaded, d_target = 0 and tau = recovery_time_constant unloaded.
-Under a constant load from d_0 = 0 the update is the exact sampling of the first-order creep
-d(t) = delta (1 - exp(-t / tau)), so the reading at t_k is (1 - delta (1 - exp(-t_k / tau))) V
-(003 §III-B: "the value of the force sensor decreases after a period of continuous triggering").
-
-The RC filter of 003 Fig. 2 (R C = 4.7 us) is far faster than h and is not modelled dynamically.
-The outputs hold the last sample (zero-order hold, no direct feedthrough). Saturation is recorded
-per pad (:data:`SATURATION_KINDS`): the analog value at or above the ADC reference (5 V, reached
-at 18.02 N by eq. 4) and a force above the A201-25 rating (111.2 N, the force is then evaluated at
-the rating: the pad saturates). Negative or non-finite forces are bad input (ValueError).
+with V_eq4 = a F^2 + b F + c (003 eq. 4), n_k ~ N(0, 1) seeded by (seed, k), and the creep d
+toward drift_fraction (loaded, tau = drift_time_constant) or 0 (unloaded, recovery time
+constant): the exact sampling of d(t) = delta (1 - exp(-t / tau)) under a constant load (003
+§III-B: "the value of the force sensor decreases after a period of continuous triggering"). The
+RC filter of 003 Fig. 2 (4.7 us) is not modelled; outputs hold the last sample. Saturation is
+recorded per pad (:data:`SATURATION_KINDS`: at the 5 V ADC reference, 18.02 N by eq. 4, and
+above the 111.2 N rating); negative or non-finite forces are bad input (ValueError).
 """
 
 from __future__ import annotations
@@ -32,7 +27,6 @@ from pydrake.systems.framework import (
     Context,
     DiscreteValues,
     InputPort,
-    LeafSystem,
     OutputPort,
 )
 
@@ -42,6 +36,7 @@ from workbench.devices.haptic_hand.params.sensors import (
     force_from_voltage,
     voltage_from_force,
 )
+from workbench.physics.sampled_sensor import SampledSensor, check_count
 
 __all__ = [
     "SATURATION_KINDS",
@@ -55,7 +50,7 @@ __all__ = [
 SATURATION_KINDS: tuple[str, ...] = ("adc_full_scale", "over_rated_force")
 
 
-class FlexiForceSensor(LeafSystem):
+class FlexiForceSensor(SampledSensor):
     """n FlexiForce A201-25 pads, 003 Fig. 2 circuit, Arduino UNO 10-bit ADC (discrete).
 
     .. pydrake_system::
@@ -83,17 +78,11 @@ class FlexiForceSensor(LeafSystem):
     def __init__(
         self, params: FlexiForceParams | None = None, num_pads: int = 3, seed: int = 0
     ) -> None:
-        super().__init__()
-        params = FlexiForceParams() if params is None else params
-        if not isinstance(params, FlexiForceParams):
-            raise ValueError(f"params = {params!r} must be a FlexiForceParams.")
-        if not isinstance(num_pads, int) or isinstance(num_pads, bool) or num_pads < 1:
-            raise ValueError(f"num_pads = {num_pads!r} must be an integer >= 1.")
-        if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"seed = {seed!r} must be an integer >= 0 (numpy SeedSequence).")
-        self._p = params
-        self._n = n = num_pads
-        self._seed = seed
+        n = check_count("num_pads", num_pads)
+        # noise_block=1: one generator per sample (the draws of sample k come from (seed, k))
+        super().__init__(params, FlexiForceParams, n, seed, noise_block=1)
+        self._n = n
+        params = self.params
         h = params.sample_period
         self._alpha_load = 1.0 - math.exp(-h / params.drift_time_constant)
         self._alpha_rest = 1.0 - math.exp(-h / params.recovery_time_constant)
@@ -102,8 +91,7 @@ class FlexiForceSensor(LeafSystem):
         self._counts_index = self.DeclareDiscreteState(np.zeros(n))
         self._drift_index = self.DeclareDiscreteState(np.zeros(n))
         self._flags_index = self.DeclareDiscreteState(np.zeros(n * len(SATURATION_KINDS)))
-        self._sample_index = self.DeclareDiscreteState(np.zeros(1))
-        self.DeclarePeriodicDiscreteUpdateEvent(period_sec=h, offset_sec=0.0, update=self._update)
+        self.declare_sampling(self._update)
         self._voltage_port = self.DeclareVectorOutputPort(
             "voltage", n, self._calc_voltage, prerequisites_of_calc={self.xd_ticket()}
         )
@@ -112,23 +100,9 @@ class FlexiForceSensor(LeafSystem):
             "saturation", n, self._calc_saturation, prerequisites_of_calc={self.xd_ticket()}
         )
 
-    # --- properties
-    @property
-    def params(self) -> FlexiForceParams:
-        return self._p
-
     @property
     def num_pads(self) -> int:
         return self._n
-
-    @property
-    def seed(self) -> int:
-        return self._seed
-
-    @property
-    def sample_period(self) -> float:
-        """[s] the UNO sample period h."""
-        return self._p.sample_period
 
     # --- ports
     def get_normal_force_input_port(self) -> InputPort:
@@ -148,18 +122,10 @@ class FlexiForceSensor(LeafSystem):
         """(n) the current fractional loss d of each pad's reading (0 = none)."""
         return context.get_discrete_state(self._drift_index).value().copy()
 
-    def sample_count(self, context: Context) -> int:
-        """Number of samples taken so far (the k of the next sample)."""
-        return int(context.get_discrete_state(self._sample_index).value()[0])
-
     def saturation_flags(self, context: Context) -> np.ndarray:
         """(n, len(SATURATION_KINDS)) bool: which limit was active at the last sample."""
         flags = context.get_discrete_state(self._flags_index).value()
         return flags.reshape(self._n, len(SATURATION_KINDS)) > 0.5
-
-    def noise(self, k: int) -> np.ndarray:
-        """(n) the standard-normal draws of sample k (the generator of (seed, k))."""
-        return np.random.default_rng((self._seed, int(k))).standard_normal(self._n)
 
     # --- internals
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
@@ -185,7 +151,6 @@ class FlexiForceSensor(LeafSystem):
         discrete_state.get_mutable_vector(self._counts_index).SetFromVector(counts)
         discrete_state.get_mutable_vector(self._drift_index).SetFromVector(d_next)
         discrete_state.get_mutable_vector(self._flags_index).SetFromVector(flags)
-        discrete_state.get_mutable_vector(self._sample_index).SetFromVector([k + 1.0])
 
     def _calc_voltage(self, context: Context, output: BasicVector) -> None:
         counts = context.get_discrete_state(self._counts_index).value()

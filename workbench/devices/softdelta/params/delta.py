@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate
 
 #: [rad] grasp configuration of each actuated joint, 001 §IV-A.3 and §IV-B (q_i = -0.2443 rad).
 GRASP_Q: float = -0.2443
@@ -137,15 +137,20 @@ class SoftDeltaGeometry:
 
     def __post_init__(self) -> None:
         validate(self)
+
+    @relation
+    def _legs_surround_the_platform(self) -> str | None:
         az = sorted(a % (2 * math.pi) for a in self.leg_azimuths)
         gaps = [az[1] - az[0], az[2] - az[1], az[0] + 2 * math.pi - az[2]]
-        if min(gaps) < _MIN_AZIMUTH_GAP or max(gaps) > math.pi:
-            raise ValueError(
-                f"SoftDeltaGeometry leg azimuths {tuple(round(a, 4) for a in self.leg_azimuths)} "
-                f"rad leave angular gaps {tuple(round(g, 4) for g in gaps)} rad; every gap must "
-                f"be in [{_MIN_AZIMUTH_GAP:.4f}, {math.pi:.4f}] rad (legs distinct and surrounding "
-                "the platform, 001 §III-B). Use e.g. (0, 2 pi/3, 4 pi/3)."
-            )
+        if min(gaps) >= _MIN_AZIMUTH_GAP and max(gaps) <= math.pi:
+            return None
+        return (
+            f"leg azimuths (leg_azimuth_1, _2, _3) = "
+            f"{tuple(round(a, 4) for a in self.leg_azimuths)} rad leave angular gaps "
+            f"{tuple(round(g, 4) for g in gaps)} rad; every gap must be in "
+            f"[{_MIN_AZIMUTH_GAP:.4f}, {math.pi:.4f}] rad (legs distinct and surrounding the "
+            "platform, 001 §III-B). Use e.g. (0, 2 pi/3, 4 pi/3)."
+        )
 
     @property
     def leg_azimuths(self) -> tuple[float, float, float]:

@@ -1,36 +1,22 @@
 """qbmove Advanced variable-stiffness actuator (VSA) parameters, 001 §III-B eq. 1 and Fig. 4d.
 
-Source: ``001_43a195cea5624a3a.txt`` §III-B. The spring characteristic of one qbmove (link angle q,
-motor angles theta1, theta2) is, as printed (001 §III-B eq. 1),
-
-    tau_001   = k1 sinh(a1 (q - theta1)) + k2 sinh(a2 (q - theta2))
-    sigma_001 = a1 k1 cosh(a1 (q - theta1)) + a2 k2 cosh(a2 (q - theta2)),
-
-with k1 = 2.6 N mm, a1 = 9 rad^-1, k2 = 1.1 N mm, a2 = 9 rad^-1 and the Fig. 4d datasheet values
-5.5 N m nominal torque, 5.5 rad/s nominal speed, stiffness range [0.5, 83.5] N m/rad.
-
-Sign convention (decided here). tau_001 is positive for q > theta: it is the torque the link must
-be given to hold it deflected, i.e. the torque the link exerts on the springs. The torque the
-springs exert ON the link is its negative, and that is what this module returns:
+The springs of one qbmove (link angle q, motor angles theta1, theta2), signed as the torque they
+exert ON the link (001 eq. 1 prints its negative)::
 
     tau(q, theta1, theta2) = -[k1 sinh(a1 (q - theta1)) + k2 sinh(a2 (q - theta2))]   [N m]
     sigma = -d tau / d q = a1 k1 cosh(...) + a2 k2 cosh(...) > 0                     [N m/rad]
 
-so sigma of 001 eq. 1 is exactly -d tau/dq (= +d tau_001/dq): a restoring spring.
-
-Units (decided here, calculation in the docstring of :class:`QbMoveParams`): the printed
-"N mm" is taken literally, k1 = 2.6e-3 N m and k2 = 1.1e-3 N m. It is not a slip for N m.
-
-(equilibrium, preset) parametrisation, the qbmove firmware convention: theta1 = q_eq + p,
-theta2 = q_eq - p, p >= 0; "soft" is theta1 - theta2 = 0, i.e. p = 0 (001 §IV-A). Since k1 != k2
-the unloaded link angle equals q_eq only at p = 0; :func:`unloaded_angle` gives it in general.
-For a1 = a2 = a the stiffness at the unloaded angle has the closed form (derived from eq. 1,
-tanh(a x0) = r tanh(a p), r = (k1 - k2)/(k1 + k2))
+with k1 = 2.6 N mm, a1 = 9 rad^-1, k2 = 1.1 N mm, a2 = 9 rad^-1 (001 §III-B eq. 1, the printed
+"N mm" taken literally: :class:`QbMoveParams`) and the Fig. 4d datasheet values (5.5 N m,
+5.5 rad/s, stiffness range [0.5, 83.5] N m/rad). (equilibrium, preset), the firmware's
+convention: theta1 = q_eq + p, theta2 = q_eq - p, p >= 0; "soft" is p = 0 (001 §IV-A). For
+a1 = a2 = a the stiffness at the unloaded angle is (from eq. 1)::
 
     sigma_rest(p) = a sqrt((k1 + k2)^2 + 4 k1 k2 sinh^2(a p)),
 
-increasing in p from the soft value a (k1 + k2). This module imports nothing of the workbench
-beyond :mod:`workbench.core.quantity` (bottom layer).
+increasing in p from the soft value a (k1 + k2). The sign and units decisions in full:
+``urdf/softdelta/README.md``, "qbmove". This module imports nothing of the workbench beyond
+:mod:`workbench.core.quantity` (bottom layer).
 """
 
 from __future__ import annotations
@@ -41,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.core.quantity import quantity, validate
+from workbench.core.quantity import quantity, relation, validate
 
 __all__ = [
     "QbMoveParams",
@@ -139,24 +125,36 @@ class QbMoveParams:
 
     def __post_init__(self) -> None:
         validate(self)
-        if not self.stiffness_min < self.stiffness_max:
-            raise ValueError(
-                f"QbMoveParams.stiffness_min = {self.stiffness_min!r} N m/rad must be below "
-                f"stiffness_max = {self.stiffness_max!r} N m/rad (001 Fig. 4d: [0.5, 83.5])."
-            )
-        if not self.soft_stiffness < self.stiffness_max:
-            raise ValueError(
-                f"QbMoveParams: soft stiffness a1 k1 + a2 k2 = {self.soft_stiffness:g} N m/rad "
-                f"must be below stiffness_max = {self.stiffness_max!r} N m/rad; lower k or a."
-            )
+
+    @relation
+    def _stiffness_range_ordered(self) -> str | None:
+        if self.stiffness_min < self.stiffness_max:
+            return None
+        return (
+            f"stiffness_min = {self.stiffness_min!r} N m/rad must be below stiffness_max = "
+            f"{self.stiffness_max!r} N m/rad (001 Fig. 4d: [0.5, 83.5])."
+        )
+
+    @relation
+    def _soft_below_maximum(self) -> str | None:
+        if self.soft_stiffness < self.stiffness_max:
+            return None
+        return (
+            f"soft stiffness a1 k1 + a2 k2 = {self.soft_stiffness:g} N m/rad must be below "
+            f"stiffness_max = {self.stiffness_max!r} N m/rad; lower k or a."
+        )
+
+    @relation
+    def _motors_hold_the_maximum_preset(self) -> str | None:
         pretension = self.max_preset_pretension
-        if pretension > self.motor_torque_limit:
-            raise ValueError(
-                f"QbMoveParams.motor_torque_limit = {self.motor_torque_limit!r} N m is below the "
-                f"spring pretension {pretension:.3g} N m at the maximum stiffness "
-                f"{self.stiffness_max:g} N m/rad: the motors could not hold the maximum preset. "
-                f"Raise motor_torque_limit or lower stiffness_max."
-            )
+        if pretension <= self.motor_torque_limit:
+            return None
+        return (
+            f"motor_torque_limit = {self.motor_torque_limit!r} N m is below the spring "
+            f"pretension {pretension:.3g} N m at the maximum stiffness {self.stiffness_max:g} "
+            "N m/rad: the motors could not hold the maximum preset. Raise motor_torque_limit or "
+            "lower stiffness_max."
+        )
 
     @property
     def soft_stiffness(self) -> float:

@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
@@ -55,6 +56,7 @@ __all__ = [
     "run_pid",
     "run_trial",
     "tracking_reference",
+    "tracking_table",
 ]
 
 #: [rad/rad] PID proportional gain: 001 §V's "theoretical maximum stiffness variation"
@@ -203,8 +205,12 @@ def run_trial(
     ctrl = builder.AddSystem(
         JointTrackingController(reference, feedforward, kp, kd, ki, config.preset, h)
     )
-    builder.Connect(plant_sys.GetOutputPort("joint_state"), ctrl.get_joint_state_input_port())
-    builder.Connect(ctrl.get_command_output_port(), plant_sys.GetInputPort("equilibrium_preset"))
+    builder.Connect(
+        plant_sys.GetOutputPort("softdelta.joint_state"), ctrl.get_joint_state_input_port()
+    )
+    builder.Connect(
+        ctrl.get_command_output_port(), plant_sys.GetInputPort("softdelta.equilibrium_preset")
+    )
     cmd_log = LogVectorOutput(ctrl.get_command_output_port(), builder, publish_period=h)
     err_log = LogVectorOutput(ctrl.get_tracking_error_output_port(), builder, publish_period=h)
     diagram = builder.Build()
@@ -222,7 +228,7 @@ def run_trial(
             raise ValueError(f"integral_start needs ki > 0, got ki = {ki!r}.")
         z0 = (u_hold - feedforward.value(t0)[:, 0]) / ki
         ctrl.set_integral(ctrl.GetMyMutableContextFromRoot(ctx), z0)
-    plant_sys.GetInputPort("platform_force").FixValue(sub, np.zeros(3))
+    plant_sys.GetInputPort("softdelta.platform_force").FixValue(sub, np.zeros(3))
     sim = Simulator(diagram, ctx)
     sim.Initialize()
     sim.AdvanceTo(t1)
@@ -377,3 +383,26 @@ def run_pid(
         added_stiffness_max=float(np.max(added)),
         added_stiffness_mean=float(np.mean(added)),
     )
+
+
+def tracking_table(ilc: IlcResult, pid: PidResult) -> pd.DataFrame:
+    """Per ILC iteration: RMS and max |e| [rad], mean positioning error [mm]; the PID trial as
+    iteration -1."""
+    rows = [
+        {
+            "iteration": int(i),
+            "rms_rad": float(ilc.rms[i]),
+            "max_error_rad": float(ilc.max_error[i]),
+            "positioning_error_mean_mm": 1e3 * float(ilc.positioning_error_mean[i]),
+        }
+        for i in np.arange(len(ilc.rms))
+    ]
+    rows.append(
+        {
+            "iteration": -1,
+            "rms_rad": pid.rms,
+            "max_error_rad": pid.max_error,
+            "positioning_error_mean_mm": 1e3 * pid.positioning_error_mean,
+        }
+    )
+    return pd.DataFrame(rows)

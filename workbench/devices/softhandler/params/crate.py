@@ -5,27 +5,20 @@ crate size (600 x 400 x 100 mm), the apples (diameter 80-95 mm, 200-280 g, 10 of
 move) and the camera (Asus Xtion-Pro on the robot frame, Euclidean Cluster Extraction). It gives
 neither the crate positions nor any perception numbers: those are ASSUMPTIONs, stated per field.
 
-Frames: W is the robot frame (cage) world of ``workbench.devices.softdelta.params.delta``, origin at
-the centre
-of the frame bottom, z up. Crate dimensions: ``length`` along x_W, ``width`` along y_W.
-
-Crate placement (ASSUMPTION): the SoftDelta platform reaches roughly a disc of radius ~0.3 m
-about the robot axis x = y = 0. A 600 x 400 mm crate alone has a half-diagonal of 0.36 m, so not
-even one crate fits inside that disc, let alone two. The crates therefore stand side by side on
-the frame bottom, long sides along x_W and touching at y = 0: the pick crate spans
-y in [-0.4, 0] m, the place crate y in [0, 0.4] m, both x in [-0.3, 0.3] m; together 0.6 x 0.8 m,
-inside the 1 x 1 m frame (001 §III). Each crate's reachable part is the half disc of radius
-``workspace_radius`` on its side of y = 0 (about 60 % of a crate's inner floor for
-workspace_radius = 0.3 m): apples in the far corners are out of reach of the modelled robot. Use
+Frames: W is the robot frame (cage) world of ``workbench.devices.softdelta.params.delta``, origin
+at the centre of the frame bottom, z up. Crate dimensions: ``length`` along x_W, ``width`` along
+y_W. Crate placement (ASSUMPTION): side by side under the robot, long sides along x_W and
+touching at y = 0, inside the 1 x 1 m frame (001 §III); only the half disc of radius
+``workspace_radius`` on each side is reachable (about 60 % of a crate's inner floor). Use
 :meth:`CrateGeometry.is_reachable` (or ``random_apples(..., reachable_only=True)``) to keep a
-scene within reach.
+scene within reach. Why: ``urdf/softdelta/README.md``, "Crate scenario parameters".
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, quantity, relation, validate
 
 #: [m] edge of the cubic frame that carries the robot, 001 §III (1 x 1 x 1 m structure). Kept
 #: here (not imported from softdelta) so this module imports only workbench.core.quantity.
@@ -95,33 +88,49 @@ class CrateGeometry:
 
     def __post_init__(self) -> None:
         validate(self)
-        if 2 * self.wall_thickness >= min(self.length, self.width):
-            raise ValueError(
-                f"CrateGeometry.wall_thickness = {self.wall_thickness!r} m leaves no inner floor "
-                f"in a {self.length} x {self.width} m crate; it must be < "
-                f"{min(self.length, self.width) / 2:g} m."
-            )
-        if self.floor_thickness >= self.height:
-            raise ValueError(
-                f"CrateGeometry.floor_thickness = {self.floor_thickness!r} m must be below the "
-                f"crate height {self.height!r} m."
-            )
+
+    @relation
+    def _walls_leave_a_floor(self) -> str | None:
+        if 2 * self.wall_thickness < min(self.length, self.width):
+            return None
+        return (
+            f"wall_thickness = {self.wall_thickness!r} m leaves no inner floor in a "
+            f"{self.length} x {self.width} m crate; it must be < "
+            f"{min(self.length, self.width) / 2:g} m."
+        )
+
+    @relation
+    def _floor_below_the_rim(self) -> str | None:
+        if self.floor_thickness < self.height:
+            return None
+        return (
+            f"floor_thickness = {self.floor_thickness!r} m must be below the crate height "
+            f"{self.height!r} m."
+        )
+
+    @relation
+    def _crates_inside_the_frame(self) -> str | None:
         half = FRAME_SIZE / 2
         for name, (cx, cy) in (("pick", self.pick_centre), ("place", self.place_centre)):
             if abs(cx) + self.length / 2 > half + 1e-12 or abs(cy) + self.width / 2 > half + 1e-12:
-                raise ValueError(
-                    f"CrateGeometry {name} crate centred at ({cx:g}, {cy:g}) m sticks out of the "
-                    f"{FRAME_SIZE:g} m frame (|x| + length/2 and |y| + width/2 must be <= "
-                    f"{half:g} m, 001 §III). Move it toward x = y = 0."
+                return (
+                    f"{name} crate centred at ({name}_x, {name}_y) = ({cx:g}, {cy:g}) m sticks "
+                    f"out of the {FRAME_SIZE:g} m frame (|x| + length/2 and |y| + width/2 must "
+                    f"be <= {half:g} m, 001 §III). Move it toward x = y = 0."
                 )
+        return None
+
+    @relation
+    def _crates_apart(self) -> str | None:
         gap_x = abs(self.pick_x - self.place_x) - self.length
         gap_y = abs(self.pick_y - self.place_y) - self.width
-        if gap_x < -1e-12 and gap_y < -1e-12:
-            raise ValueError(
-                f"CrateGeometry pick crate at {self.pick_centre} m and place crate at "
-                f"{self.place_centre} m overlap; their centres must differ by at least the "
-                f"length {self.length:g} m along x or the width {self.width:g} m along y."
-            )
+        if gap_x >= -1e-12 or gap_y >= -1e-12:
+            return None
+        return (
+            f"pick crate at {self.pick_centre} m and place crate at {self.place_centre} m "
+            f"overlap; their centres must differ by at least the length {self.length:g} m "
+            f"along x or the width {self.width:g} m along y."
+        )
 
     @property
     def pick_centre(self) -> tuple[float, float]:
@@ -192,16 +201,24 @@ class AppleSpec:
 
     def __post_init__(self) -> None:
         validate(self)
-        if self.diameter_min > self.diameter_max:
-            raise ValueError(
-                f"AppleSpec.diameter_min = {self.diameter_min!r} m exceeds diameter_max = "
-                f"{self.diameter_max!r} m; pass min <= max."
-            )
-        if self.mass_min > self.mass_max:
-            raise ValueError(
-                f"AppleSpec.mass_min = {self.mass_min!r} kg exceeds mass_max = "
-                f"{self.mass_max!r} kg; pass min <= max."
-            )
+
+    @relation
+    def _diameter_range_ordered(self) -> str | None:
+        if self.diameter_min <= self.diameter_max:
+            return None
+        return (
+            f"diameter_min = {self.diameter_min!r} m exceeds diameter_max = "
+            f"{self.diameter_max!r} m; pass min <= max."
+        )
+
+    @relation
+    def _mass_range_ordered(self) -> str | None:
+        if self.mass_min <= self.mass_max:
+            return None
+        return (
+            f"mass_min = {self.mass_min!r} kg exceeds mass_max = {self.mass_max!r} kg; "
+            "pass min <= max."
+        )
 
 
 @dataclass(frozen=True)
@@ -251,9 +268,13 @@ class PerceptionNoise:
 
     def __post_init__(self) -> None:
         validate(self)
-        if self.cluster_tolerance <= self.grid_spacing:
-            raise ValueError(
-                f"PerceptionNoise.cluster_tolerance = {self.cluster_tolerance!r} m must exceed "
-                f"grid_spacing = {self.grid_spacing!r} m, or neighbouring samples of one object "
-                "never join into a cluster. Use e.g. cluster_tolerance = 2 * grid_spacing."
-            )
+
+    @relation
+    def _clusters_can_join(self) -> str | None:
+        if self.cluster_tolerance > self.grid_spacing:
+            return None
+        return (
+            f"cluster_tolerance = {self.cluster_tolerance!r} m must exceed grid_spacing = "
+            f"{self.grid_spacing!r} m, or neighbouring samples of one object never join into a "
+            "cluster. Use e.g. cluster_tolerance = 2 * grid_spacing."
+        )

@@ -26,6 +26,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from workbench.core.quantity import part, quantity, relation, validate, vector
 from workbench.devices.softhandler.rigs.crate_perception import Cluster
 
 SUCCESS = "success"
@@ -79,6 +80,15 @@ PAPER_VISION_FAILURE_RATE = 0.15
 PAPER_PICKING_TIME = 10.0
 
 
+def paper_standard_errors(result: PaperCrateResult, cycles: int) -> tuple[float, float]:
+    """(standard error of the success rate, of the cycles per item) of the paper's estimate
+    over ``cycles`` cycles: binomial sqrt(p (1 - p) / n), and the delta method on 1 / p,
+    se / p^2."""
+    p = result.success_rate
+    se = math.sqrt(p * (1 - p) / cycles)
+    return se, se / p**2
+
+
 def reference_is_consistent(result: PaperCrateResult, digits: int = 1) -> bool:
     """Whether 1 / success rate rounds to the printed cycles per item (001 §V.3)."""
     return round(1.0 / result.success_rate, digits) == round(result.cycles_per_item, digits)
@@ -97,38 +107,48 @@ class CycleOutcome:
         duration: [s] cycle time (>= 0).
     """
 
-    target: Cluster
-    lifted_ids: tuple[int, ...] = ()
-    delivered_ids: tuple[int, ...] = ()
-    dropped_ids: tuple[int, ...] = ()
-    duration: float = 0.0
+    target: Cluster = part(Cluster, source="the vision system's chosen cluster, 001 §V.1")
+    lifted_ids: tuple[int, ...] = vector(
+        (), unit="", min_length=0, integer=True, source="the simulated apple centres, 001 §VI"
+    )
+    delivered_ids: tuple[int, ...] = vector(
+        (), unit="", min_length=0, integer=True, source="the simulated apple centres, 001 §VI"
+    )
+    dropped_ids: tuple[int, ...] = vector(
+        (), unit="", min_length=0, integer=True, source="the simulated apple centres, 001 §VI"
+    )
+    duration: float = quantity(0.0, unit="s", low=0.0, source="the cycle's plan")
 
     def __post_init__(self) -> None:
+        validate(self)
+
+    @relation
+    def _ids_unique(self) -> str | None:
         for name in ("lifted_ids", "delivered_ids", "dropped_ids"):
             ids = tuple(getattr(self, name))
             if len(set(ids)) != len(ids):
-                raise ValueError(f"CycleOutcome.{name} = {ids!r} repeats an object id.")
-            object.__setattr__(self, name, ids)
+                return f"{name} = {ids!r} repeats an object id."
+        return None
+
+    @relation
+    def _delivered_or_dropped(self) -> str | None:
         lifted, delivered, dropped = (
             set(self.lifted_ids),
             set(self.delivered_ids),
             set(self.dropped_ids),
         )
         if delivered & dropped:
-            raise ValueError(
-                f"CycleOutcome: objects {sorted(delivered & dropped)} are both delivered and "
-                "dropped; each lifted object is either delivered or dropped."
+            return (
+                f"objects {sorted(delivered & dropped)} are both delivered and dropped "
+                "(delivered_ids, dropped_ids); each lifted object is either delivered or dropped."
             )
         if delivered | dropped != lifted:
-            raise ValueError(
-                f"CycleOutcome: delivered {sorted(delivered)} + dropped {sorted(dropped)} must "
-                f"equal lifted {sorted(lifted)} (an object leaves the pick crate only by being "
-                "lifted, and a lifted object is either delivered or dropped)."
+            return (
+                f"delivered {sorted(delivered)} + dropped {sorted(dropped)} must equal lifted "
+                f"{sorted(lifted)} (an object leaves the pick crate only by being lifted, and a "
+                "lifted object is either delivered or dropped)."
             )
-        if not (math.isfinite(self.duration) and self.duration >= 0):
-            raise ValueError(
-                f"CycleOutcome.duration = {self.duration!r} s must be a finite number >= 0 s."
-            )
+        return None
 
     @property
     def classification(self) -> str:

@@ -5,24 +5,15 @@ Cluster Extraction (ECE) splits it into clusters; each cluster gets a frame whos
 cluster position and whose "Z element is chosen as the highest one"; "some clusters may include
 more than one object"; only the chosen frame's position goes to the controller.
 
-This module replaces the camera by an analytic, simulation-independent model (no rendering):
-
-1. **Depth map.** Vertical rays on a regular XY grid (``noise.grid_spacing``) over the pick
-   crate's inner floor, cast down against the apple spheres and the floor: each sample is the
-   highest surface point under it, (x, y, z) in W (z up, origin at the centre of the frame
-   bottom). The walls are outside the grid. Gaussian noise of std ``noise.depth_std`` is added to
-   each z (the camera looks straight down, so depth error is z error).
-2. **Floor removal.** Samples less than ``noise.floor_margin`` above the floor are dropped.
-3. **ECE.** Connected components of the graph joining samples closer than
-   ``noise.cluster_tolerance`` (3-D Euclidean distance, as PCL's ECE); components with fewer
-   than ``noise.min_cluster_points`` samples are discarded.
-4. **Frames.** Frame of a cluster = (mean x, mean y, max z) of its samples, 001 §V.1, plus
-   Gaussian noise of std ``noise.frame_position_std`` per component.
-
-Apples closer than about the cluster tolerance (in particular touching ones) merge into one
-cluster whose frame lies between them: the cluster-merging error of 001 §VI that leads to
-misses (the gripper goes down between two apples) and double grasps. Because the frame z is the
-maximum of noisy samples it is biased upward by ~2-3 ``depth_std``, as a real "highest point" is.
+Here an analytic model, without rendering: (1) a depth map of vertical rays on an XY grid
+(``noise.grid_spacing``) over the pick crate's inner floor, the highest surface point under each
+sample, Gaussian noise ``noise.depth_std`` on z; (2) samples less than ``noise.floor_margin``
+above the floor removed; (3) ECE: connected components of samples closer than
+``noise.cluster_tolerance`` (3-D, as PCL's), fewer than ``noise.min_cluster_points`` discarded;
+(4) the frame of a cluster = (mean x, mean y, max z) of its samples (001 §V.1) plus Gaussian
+noise ``noise.frame_position_std``. Touching apples merge into one cluster whose frame lies
+between them: the cluster-merging error of 001 §VI. Steps and biases in full:
+``urdf/softdelta/README.md``, "Crate perception".
 """
 
 from __future__ import annotations

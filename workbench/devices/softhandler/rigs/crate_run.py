@@ -2,58 +2,22 @@
 into the place crate, one perceive-plan-pick-place cycle at a time.
 
 One diagram and one Simulator for the whole run (the cell of
-:mod:`workbench.devices.softhandler.crate_diagram`): the apples keep their simulated positions from
-cycle
-to cycle. Per cycle:
+:mod:`workbench.devices.softhandler.crate_diagram`): the apples keep their simulated positions
+from cycle to cycle. Per cycle:
 
-1. **Perceive** the apples inside the pick crate (their simulated centres, in the crate frame C)
-   with :func:`workbench.devices.softhandler.rigs.crate_perception.perceive` (seeded generator of
-   the run) and keep
-   the clusters whose plan is reachable (:func:`plan_cycle` raises UnreachablePose otherwise);
-   :func:`~workbench.devices.softhandler.rigs.crate_perception.choose_target` picks one (001 §V.1).
-   Only the
-   frame position goes to the planner (001 §V.1).
-2. **Plan** a Cartesian path of the platform (min-jerk strokes, 001 §IV-A): dwell (perception),
-   move above the frame (its XY kept far enough from the pick crate's walls that the pre-closed
-   fingers clear them, WALL_CLEARANCE) at the transfer height, hold there (the low-gain PID
-   settles), descend until the pre-closed fingertips are APPROACH_DEPTH (65 mm) below the
-   frame's top (15-30 mm above the bottom of an 80-95 mm apple, 001 §V.2; never lower than
-   ``fingertip_clearance`` above the crate floor, the grid benchmark's relation, 001 §IV-A.3),
-   close the gripper (spool ramp of :func:`workbench.devices.softgripper.diagram.spool_closing`),
-   lift, move over the place crate, open (spool unwound until the tendon is slack) and wait
-   for the apple to land.
-   Finding behind APPROACH_DEPTH: with the fingertips at the crate floor (the grid relation) the
-   closing fingers push a >= 85 mm apple up into the ring of the four proximal phalanges (76 mm
-   across, fixed to the palm), where it jams (16 N radial squeeze, friction 0.75 holding it)
-   and is never released.
-   Joint references by inverse kinematics (:func:`softdelta_kinematics.inverse`) of the
-   sampled path, cubic Hermite with dq^ = J^-1 dp.
-3. **Control**: IK feedforward + low-gain PID on the VSA equilibria at the minimum stiffness
-   preset (001 §V.1): u = u_ff + Kp e + Kd de + Ki integral(e), e = q^ - q, the law of
-   :class:`workbench.devices.softdelta.systems.joint_tracking_controller.JointTrackingController`
-   with the gains
-   of :mod:`workbench.devices.softdelta.rigs.tracking` (PID_KP, PID_KI, PID_KD). It is built here
-   from
-   Drake primitives (TrajectorySource, a discrete LinearSystem integrator, MatrixGain) because
-   the reference changes every cycle (``TrajectorySource.UpdateTrajectory``) and the
-   LeafSystem's reference is fixed at construction. By default (``gravity_feedforward``) the
-   feedforward is the static hold command of q^ (the VSA equilibria that hold the unloaded
-   robot at q^ against gravity) instead of q^ itself: with u_ff = q^ the soft joints sag
-   ~0.7 rad, the sag of one leg changes sign between the crates, and the integral (time ~1.5 s)
-   leaves 50-150 mm of positioning error at the grasp instead of the paper's 23.58 mm mean
-   (001 §V.1); the integral still takes the apple's weight. Bumpless start (integral set so the
-   command equals the hold command).
-4. **Classify** from the logged apple centres (001 §VI,
-  :mod:`workbench.devices.softhandler.rigs.crate_outcomes`):
-   an apple was lifted if it rose ``LIFT_THRESHOLD`` above its start height during the cycle or
-   left the pick crate; a lifted apple inside the place crate at the end was delivered,
-   otherwise dropped (back in the pick crate, on the stand or the floor).
-
-Cost: ~4-5 s wall per 10 s simulated cycle (1 ms SAP step, 10 free apples).
+1. **Perceive** the apples in the pick crate (:mod:`.crate_perception`, the run's seeded
+   generator) and choose a reachable cluster; only its frame goes to the planner (001 §V.1).
+2. **Plan** min-jerk strokes of the platform (001 §IV-A): above the frame at the transfer height,
+   settle, descend until the pre-closed fingertips are APPROACH_DEPTH below the frame's top,
+   close, lift, over the place crate, open; joint references by inverse kinematics.
+3. **Control**: IK feedforward (by default the static gravity hold command of q^) + the low-gain
+   PID of :mod:`workbench.devices.softdelta.rigs.tracking` on the VSA equilibria at the minimum
+   stiffness preset (001 §V.1), from Drake primitives so the references swap per cycle.
+4. **Classify** from the logged apple centres (001 §VI, :mod:`.crate_outcomes`).
 
 The run stops when the pick crate looks empty, when every perceived cluster is out of reach
-(reported in :attr:`CrateRunResult.unreachable_ids`, never skipped silently) or at
-``max_cycles``.
+(:attr:`CrateRunResult.unreachable_ids`) or at ``max_cycles``. The findings behind the planner's
+rules and the feedforward: ``urdf/softdelta/README.md``, "Crate emptying run".
 """
 
 from __future__ import annotations
@@ -61,10 +25,11 @@ from __future__ import annotations
 import itertools
 import math
 import time as _time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LinearSystem, MatrixGain, Multiplexer, TrajectorySource
@@ -85,6 +50,8 @@ from workbench.devices.softhandler.crate_diagram import (
 from workbench.devices.softhandler.diagram import SoftHandlerConfig
 from workbench.devices.softhandler.params.crate import AppleSpec, CrateGeometry, PerceptionNoise
 from workbench.devices.softhandler.rigs.crate_outcomes import (
+    MISS,
+    OUTCOME_CLASSES,
     CrateRunSummary,
     CycleOutcome,
     summarize,
@@ -101,6 +68,7 @@ __all__ = [
     "CyclePlan",
     "CycleRecord",
     "CycleTiming",
+    "cycle_table",
     "feedforward",
     "grasp_platform_z",
     "plan_cycle",
@@ -288,6 +256,25 @@ class CrateRunResult:
     @property
     def wall_time_per_cycle(self) -> float:
         return self.wall_time / len(self.cycles) if self.cycles else math.nan
+
+    @property
+    def breakdown(self) -> dict[str, int]:
+        """Cycles per 001 §VI class, in the order of OUTCOME_CLASSES."""
+        return {k: int(self.classifications.count(k)) for k in OUTCOME_CLASSES}
+
+    @property
+    def merged_misses(self) -> int:
+        """Misses whose target was a merged cluster (the vision error of 001 §VI)."""
+        return sum(
+            1 for c in self.cycles if c.classification == MISS and c.outcome.target.is_merged
+        )
+
+    @property
+    def mean_grasp_error(self) -> float:
+        """[m] mean over the cycles of |CycleRecord.grasp_error| (nan without cycles)."""
+        if not self.cycles:
+            return math.nan
+        return float(np.mean([np.linalg.norm(c.grasp_error) for c in self.cycles]))
 
 
 def _to_base(cell: CrateCell, p_W: np.ndarray) -> np.ndarray:
@@ -485,6 +472,200 @@ def _check_count(name: str, value: object) -> int:
     return int(value)
 
 
+def _scene_apples(
+    n_apples: int,
+    seed: int,
+    apples: Sequence[Apple] | None,
+    geometry: CrateGeometry,
+) -> tuple[Apple, ...]:
+    """The run's apples (positions in C): ``apples`` as given, or ``n_apples`` drawn in reach
+    from the layout stream of ``seed``."""
+    if apples is None:
+        layout_rng = np.random.default_rng([int(seed), 0])
+        apples = random_apples(
+            n_apples, geometry, layout_rng, spec=AppleSpec(count=n_apples), reachable_only=True
+        )
+    elif len(apples) != n_apples:
+        raise ValueError(f"n_apples = {n_apples} but {len(apples)} apples were given.")
+    return tuple(Apple(np.asarray(p, dtype=float), float(d), float(m)) for p, d, m in apples)
+
+
+@dataclass
+class _Loop:
+    """The closed loop of a run: cell + controller, one diagram, context and simulator."""
+
+    cell: CrateCell
+    ctrl: _Controller
+    context: object
+    simulator: Simulator
+
+
+def _closed_loop(cell: CrateCell, gravity_feedforward: bool) -> _Loop:
+    """Wire the controller around the cell and start at rest, lifted, gripper pre-closed,
+    motors at the hold command, the integral bumpless (module docstring, step 3)."""
+    home_q = np.full(3, LIFTED_Q)
+    params = cell.config.gripper
+    s_pre = params.winding_for(params.pre_closure)
+    builder = DiagramBuilder()
+    plant_sys = builder.AddSystem(cell.diagram)
+    ctrl = _Controller(builder, cell, home_q, s_pre)
+    builder.Connect(plant_sys.GetOutputPort("softdelta.joint_state"), ctrl.state_in)
+    builder.Connect(ctrl.command, plant_sys.GetInputPort("softdelta.equilibrium_preset"))
+    builder.Connect(
+        ctrl.spool.get_output_port(), plant_sys.GetInputPort("softgripper.spool_command")
+    )
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    cell.delta.set_initial_state(context, LIFTED_Q)
+    hold = cell.delta.hold_command(LIFTED_Q)
+    q_eq, pre = hold[0::2], hold[1::2]
+    vsa = cell.delta.vsa
+    vsa.set_motor_angles(
+        vsa.GetMyMutableContextFromRoot(context), np.column_stack([q_eq + pre, q_eq - pre]).ravel()
+    )
+    plant_context = cell.plant.GetMyMutableContextFromRoot(context)
+    for joint in cell.gripper.joints:
+        joint.set_angle(plant_context, params.pre_closure)
+    cell.gripper.spool.set_translation(plant_context, s_pre)
+    u_ff0 = q_eq if gravity_feedforward else home_q
+    ctrl.ff.UpdateTrajectory(
+        PiecewisePolynomial.ZeroOrderHold([0.0, 1.0], np.column_stack([u_ff0, u_ff0]))
+    )
+    ctrl.integral.GetMyMutableContextFromRoot(context).SetDiscreteState((q_eq - u_ff0) / PID_KI)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    return _Loop(cell, ctrl, context, simulator)
+
+
+def _perceive_pick_crate(
+    loop: _Loop,
+    apples: tuple[Apple, ...],
+    noise: PerceptionNoise,
+    rng: np.random.Generator,
+) -> tuple[np.ndarray, np.ndarray, list[Cluster]]:
+    """(apple centres p_W (n, 3) [m], ids inside the pick crate, clusters with frames in W and
+    the run's object ids): step 1 of the module docstring."""
+    cell = loop.cell
+    lift_C = np.array([0.0, 0.0, cell.lift])
+    p_W = cell.apple_positions(loop.context)
+    in_pick = np.flatnonzero(_inside(cell, p_W, "pick"))
+    seen = [Apple(p_W[i] - lift_C, apples[i].diameter, apples[i].mass) for i in in_pick]
+    if not seen:
+        return p_W, in_pick, []
+    return (
+        p_W,
+        in_pick,
+        [
+            Cluster(
+                c.position + lift_C, c.point_count, tuple(int(in_pick[j]) for j in c.object_ids)
+            )
+            for c in perceive(seen, cell.geometry, noise, rng)
+        ],
+    )
+
+
+def _plan_reachable(
+    cell: CrateCell, clusters: Sequence[Cluster], plan: Callable[[np.ndarray], CyclePlan]
+) -> tuple[list[Cluster], dict[int, CyclePlan], tuple[int, ...]]:
+    """(reachable clusters, their plans by id(cluster), sorted ids of the apples in clusters
+    out of reach): :func:`plan_cycle` for each cluster (module docstring, step 1)."""
+    reachable, plans, out = [], {}, []
+    for c in clusters:
+        try:
+            plans[id(c)] = plan(c.position)
+            reachable.append(c)
+        except kin.UnreachablePose:
+            out.extend(c.object_ids)
+    return reachable, plans, tuple(sorted(out))
+
+
+def _simulate_cycle(
+    loop: _Loop,
+    index: int,
+    target: Cluster,
+    plan: CyclePlan,
+    p_W: np.ndarray,
+    in_pick: np.ndarray,
+    unreachable: tuple[int, ...],
+    gravity_feedforward: bool,
+) -> CycleRecord:
+    """Swap in the plan's references, simulate the cycle and classify it from the apple log
+    (module docstring, steps 3 and 4)."""
+    cell, ctrl, context = loop.cell, loop.ctrl, loop.context
+    t0 = plan.t_start
+    ctrl.ref.UpdateTrajectory(plan.reference)
+    ctrl.ff.UpdateTrajectory(feedforward(cell, plan, gravity_feedforward))
+    ctrl.spool.UpdateTrajectory(plan.spool)
+    context.SetTime(t0)  # invalidate time-dependent caches of the swapped sources
+    w0 = _time.perf_counter()
+    loop.simulator.AdvanceTo(plan.t_end)
+    wall = _time.perf_counter() - w0
+    log = cell.apple_log.FindLog(context)
+    window = log.sample_times() >= t0 - 1e-9
+    z_max = log.data()[2::3, window].max(axis=1)
+    p_end = cell.apple_positions(context)
+    lifted = [
+        int(i)
+        for i in in_pick
+        if z_max[i] - p_W[i, 2] >= LIFT_THRESHOLD or not _inside(cell, p_end[i : i + 1], "pick")[0]
+    ]
+    placed = _inside(cell, p_end, "place")
+    outcome = CycleOutcome(
+        target=target,
+        lifted_ids=tuple(lifted),
+        delivered_ids=tuple(i for i in lifted if placed[i]),
+        dropped_ids=tuple(i for i in lifted if not placed[i]),
+        duration=plan.t_end - plan.t_start,
+    )
+    plat = cell.delta.platform_log.FindLog(context)
+    j = int(np.argmin(np.abs(plat.sample_times() - plan.close_start)))
+    grasp_error = plat.data()[:, j] - plan.grasp
+    return CycleRecord(index, outcome, plan, unreachable, wall, p_end, grasp_error)
+
+
+def _run_result(
+    loop: _Loop,
+    apples: tuple[Apple, ...],
+    records: list[CycleRecord],
+    stop_reason: str,
+    unreachable: tuple[int, ...],
+    wall_time: float,
+    seed: int,
+) -> CrateRunResult:
+    """The CrateRunResult from the loop's logs at the stop: apple and platform trajectories,
+    the platform reference (forward kinematics of q^(t), lifted before the first cycle)."""
+    cell, context = loop.cell, loop.context
+    p_W = cell.apple_positions(context)
+    remaining = tuple(int(i) for i in np.flatnonzero(_inside(cell, p_W, "pick")))
+    log = cell.apple_log.FindLog(context)
+    data = log.data()
+    plat = cell.delta.platform_log.FindLog(context)
+    t_plat = plat.sample_times().copy()
+    q_ref = np.full((len(t_plat), 3), LIFTED_Q)
+    for r in records:
+        sel = (t_plat >= r.plan.t_start) & (t_plat <= r.plan.t_end)
+        q_ref[sel] = np.array([r.plan.reference.value(t)[:, 0] for t in t_plat[sel]])
+        q_ref[t_plat > r.plan.t_end] = r.plan.reference.value(r.plan.t_end)[:, 0]
+    return CrateRunResult(
+        apples=apples,
+        lift=cell.lift,
+        cycles=tuple(records),
+        summary=summarize([r.outcome for r in records]),
+        stop_reason=stop_reason,
+        unreachable_ids=unreachable if stop_reason == "unreachable" else (),
+        remaining_ids=remaining,
+        sim_time=float(context.get_time()),
+        wall_time=wall_time,
+        apple_time=log.sample_times().copy(),
+        apple_positions=data.T.reshape(data.shape[1], len(apples), 3).copy(),
+        platform_time=t_plat,
+        platform_position=plat.data().T.copy(),
+        platform_reference=kin.forward(q_ref, cell.delta.config.geometry),
+        geometry=cell.geometry,
+        seed=int(seed),
+    )
+
+
 def run_crate(
     n_apples: int = 10,
     seed: int = 0,
@@ -515,83 +696,30 @@ def run_crate(
         ValueError: n_apples or max_cycles not a positive integer, n_apples != len(apples).
     """
     n_apples = _check_count("n_apples", n_apples)
-    if max_cycles is None:
-        max_cycles = 2 * n_apples + 2
-    max_cycles = _check_count("max_cycles", max_cycles)
+    max_cycles = _check_count("max_cycles", 2 * n_apples + 2 if max_cycles is None else max_cycles)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed = {seed!r} must be an integer >= 0.")
     geometry = CrateGeometry() if geometry is None else geometry
     noise = PerceptionNoise() if noise is None else noise
     timing = CycleTiming() if timing is None else timing
-    if apples is None:
-        layout_rng = np.random.default_rng([int(seed), 0])
-        apples = random_apples(
-            n_apples, geometry, layout_rng, spec=AppleSpec(count=n_apples), reachable_only=True
-        )
-    elif len(apples) != n_apples:
-        raise ValueError(f"n_apples = {n_apples} but {len(apples)} apples were given.")
-    apples = tuple(Apple(np.asarray(p, dtype=float), float(d), float(m)) for p, d, m in apples)
+    apples = _scene_apples(n_apples, seed, apples, geometry)
     perception_rng = np.random.default_rng([int(seed), 1])
-
     cell = build_crate_cell(config, apples, geometry)
-    geo = cell.delta.config.geometry
-    lift_C = np.array([0.0, 0.0, cell.lift])
-    home_q = np.full(3, LIFTED_Q)
-    params = cell.config.gripper
-    s_pre = params.winding_for(params.pre_closure)
-    builder = DiagramBuilder()
-    plant_sys = builder.AddSystem(cell.diagram)
-    ctrl = _Controller(builder, cell, home_q, s_pre)
-    builder.Connect(plant_sys.GetOutputPort("joint_state"), ctrl.state_in)
-    builder.Connect(ctrl.command, plant_sys.GetInputPort("equilibrium_preset"))
-    builder.Connect(ctrl.spool.get_output_port(), plant_sys.GetInputPort("spool_command"))
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    # at rest, lifted, gripper pre-closed; motors at the hold command, integral bumpless
-    cell.delta.set_initial_state(context, LIFTED_Q)
-    hold = cell.delta.hold_command(LIFTED_Q)
-    q_eq, pre = hold[0::2], hold[1::2]
-    vsa = cell.delta.vsa
-    vsa.set_motor_angles(
-        vsa.GetMyMutableContextFromRoot(context), np.column_stack([q_eq + pre, q_eq - pre]).ravel()
-    )
-    plant_context = cell.plant.GetMyMutableContextFromRoot(context)
-    for joint in cell.gripper.joints:
-        joint.set_angle(plant_context, params.pre_closure)
-    cell.gripper.spool.set_translation(plant_context, s_pre)
-    u_ff0 = q_eq if gravity_feedforward else home_q
-    ctrl.ff.UpdateTrajectory(
-        PiecewisePolynomial.ZeroOrderHold([0.0, 1.0], np.column_stack([u_ff0, u_ff0]))
-    )
-    ctrl.integral.GetMyMutableContextFromRoot(context).SetDiscreteState((q_eq - u_ff0) / PID_KI)
-    simulator = Simulator(diagram, context)
-    simulator.Initialize()
+    loop = _closed_loop(cell, gravity_feedforward)
 
-    start_B = kin.forward(home_q, geo)
-    spool_start = s_pre
+    start_B = kin.forward(np.full(3, LIFTED_Q), cell.delta.config.geometry)
+    params = cell.config.gripper
+    spool_start = params.winding_for(params.pre_closure)
     records: list[CycleRecord] = []
-    stop_reason, unreachable = "max_cycles", ()
-    wall_total = 0.0
+    stop_reason, unreachable, wall_total = "max_cycles", (), 0.0
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=max_cycles, desc="crate cycles", unit="cycle")
     for k in range(max_cycles):
-        t0 = context.get_time()
-        p_W = cell.apple_positions(context)
-        in_pick = np.flatnonzero(_inside(cell, p_W, "pick"))
-        seen = [Apple(p_W[i] - lift_C, apples[i].diameter, apples[i].mass) for i in in_pick]
-        clusters = (
-            [
-                Cluster(
-                    c.position + lift_C, c.point_count, tuple(int(in_pick[j]) for j in c.object_ids)
-                )
-                for c in perceive(seen, geometry, noise, perception_rng)
-            ]
-            if seen
-            else []
-        )
+        t0 = loop.context.get_time()
+        p_W, in_pick, clusters = _perceive_pick_crate(loop, apples, noise, perception_rng)
         if not clusters:
             stop_reason = "empty"
             break
@@ -599,94 +727,50 @@ def run_crate(
             geometry.place_x + RELEASE_X_OFFSETS[k % len(RELEASE_X_OFFSETS)],
             geometry.place_y,
         )
-        reachable, plans, out = [], {}, []
-        for c in clusters:
-            try:
-                plans[id(c)] = plan_cycle(
-                    cell,
-                    c.position,
-                    start_B,
-                    t0,
-                    timing,
-                    release,
-                    spool_start,
-                )
-                reachable.append(c)
-            except kin.UnreachablePose:
-                out.extend(c.object_ids)
-        unreachable = tuple(sorted(out))
+
+        def plan(frame_W: np.ndarray, start_B=start_B, t0=t0, release=release, s=spool_start):
+            return plan_cycle(cell, frame_W, start_B, t0, timing, release, s)
+
+        reachable, plans, unreachable = _plan_reachable(cell, clusters, plan)
         if not reachable:
             stop_reason = "unreachable"
             break
         target = choose_target(reachable)
-        plan = plans[id(target)]
-        ctrl.ref.UpdateTrajectory(plan.reference)
-        ctrl.ff.UpdateTrajectory(feedforward(cell, plan, gravity_feedforward))
-        ctrl.spool.UpdateTrajectory(plan.spool)
-        context.SetTime(t0)  # invalidate time-dependent caches of the swapped sources
-        w0 = _time.perf_counter()
-        simulator.AdvanceTo(plan.t_end)
-        wall = _time.perf_counter() - w0
-        wall_total += wall
-        log = cell.apple_log.FindLog(context)
-        window = log.sample_times() >= t0 - 1e-9
-        z_max = log.data()[2::3, window].max(axis=1)
-        p_end = cell.apple_positions(context)
-        lifted = [
-            int(i)
-            for i in in_pick
-            if z_max[i] - p_W[i, 2] >= LIFT_THRESHOLD
-            or not _inside(cell, p_end[i : i + 1], "pick")[0]
-        ]
-        placed = _inside(cell, p_end, "place")
-        delivered = tuple(i for i in lifted if placed[i])
-        dropped = tuple(i for i in lifted if not placed[i])
-        outcome = CycleOutcome(
-            target=target,
-            lifted_ids=tuple(lifted),
-            delivered_ids=delivered,
-            dropped_ids=dropped,
-            duration=plan.t_end - plan.t_start,
+        record = _simulate_cycle(
+            loop, k, target, plans[id(target)], p_W, in_pick, unreachable, gravity_feedforward
         )
-        plat = cell.delta.platform_log.FindLog(context)
-        j = int(np.argmin(np.abs(plat.sample_times() - plan.close_start)))
-        grasp_error = plat.data()[:, j] - plan.grasp
-        records.append(CycleRecord(k, outcome, plan, unreachable, wall, p_end, grasp_error))
-        start_B = plan.end
-        spool_start = float(plan.spool.value(plan.t_end)[0, 0])
+        wall_total += record.wall_time
+        records.append(record)
+        start_B = record.plan.end
+        spool_start = float(record.plan.spool.value(record.plan.t_end)[0, 0])
         if bar is not None:
             bar.update(1)
-            bar.set_postfix_str(outcome.classification)
+            bar.set_postfix_str(record.classification)
     if bar is not None:
         bar.close()
-    p_W = cell.apple_positions(context)
-    remaining = tuple(int(i) for i in np.flatnonzero(_inside(cell, p_W, "pick")))
-    if stop_reason != "unreachable":
-        unreachable = ()
-    log = cell.apple_log.FindLog(context)
-    data = log.data()
-    plat = cell.delta.platform_log.FindLog(context)
-    t_plat = plat.sample_times().copy()
-    q_ref = np.full((len(t_plat), 3), LIFTED_Q)
-    for r in records:
-        sel = (t_plat >= r.plan.t_start) & (t_plat <= r.plan.t_end)
-        q_ref[sel] = np.array([r.plan.reference.value(t)[:, 0] for t in t_plat[sel]])
-        q_ref[t_plat > r.plan.t_end] = r.plan.reference.value(r.plan.t_end)[:, 0]
-    return CrateRunResult(
-        apples=apples,
-        lift=cell.lift,
-        cycles=tuple(records),
-        summary=summarize([r.outcome for r in records]),
-        stop_reason=stop_reason,
-        unreachable_ids=unreachable,
-        remaining_ids=remaining,
-        sim_time=float(context.get_time()),
-        wall_time=wall_total,
-        apple_time=log.sample_times().copy(),
-        apple_positions=data.T.reshape(data.shape[1], len(apples), 3).copy(),
-        platform_time=t_plat,
-        platform_position=plat.data().T.copy(),
-        platform_reference=kin.forward(q_ref, geo),
-        geometry=geometry,
-        seed=int(seed),
-    )
+    return _run_result(loop, apples, records, stop_reason, unreachable, wall_total, seed)
+
+
+def cycle_table(result: CrateRunResult) -> pd.DataFrame:
+    """One row per cycle: the target cluster frame (W, m) and ids, merged or not, the 001 §VI
+    class, the lifted / delivered / dropped ids, the duration and wall time [s]."""
+    rows = []
+    for c in result.cycles:
+        o = c.outcome
+        rows.append(
+            {
+                "cycle": c.index,
+                "target_x_m": float(o.target.position[0]),
+                "target_y_m": float(o.target.position[1]),
+                "target_z_m": float(o.target.position[2]),
+                "cluster_ids": " ".join(map(str, o.target.object_ids)),
+                "merged": o.target.is_merged,
+                "outcome": o.classification,
+                "lifted": " ".join(map(str, o.lifted_ids)),
+                "delivered": " ".join(map(str, o.delivered_ids)),
+                "dropped": " ".join(map(str, o.dropped_ids)),
+                "duration_s": o.duration,
+                "wall_time_s": c.wall_time,
+            }
+        )
+    return pd.DataFrame(rows)

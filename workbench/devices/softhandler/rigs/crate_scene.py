@@ -3,8 +3,7 @@
 Apples are spheres resting on the inner floor of the pick crate, in a single layer, with no two
 overlapping and none crossing a crate wall. Positions are in W (origin at the centre of the frame
 bottom, z up; see ``workbench.devices.softhandler.params.crate``). Layouts come from rejection
-sampling with an
-explicit seed: same seed, same layout.
+sampling with an explicit seed: same seed, same layout.
 """
 
 from __future__ import annotations

@@ -1,34 +1,19 @@
 """One grid-benchmark grasp trial of the SoftHandler or the Rigid Delta (001 §IV-A.3).
 
-Trial (times from :class:`~workbench.devices.softhandler.params.cell.TrialTiming`): start at rest,
-lifted
-(q_i = 0.7854 rad) with the gripper pre-closed; minimum-jerk descent to q_i = -0.2443 rad in
-1.5 s (the fingertips then hang ``fingertip_clearance`` above the plate); the gripper closes
-(spool ramp at 0.8 x the motor's no-load speed) while the robot holds the grasp pose; minimum-jerk
+Trial (times from :class:`~workbench.devices.softhandler.params.cell.TrialTiming`): start at
+rest, lifted (q_i = 0.7854 rad) with the gripper pre-closed; minimum-jerk descent to
+q_i = -0.2443 rad in 1.5 s; the gripper closes while the robot holds the grasp pose; minimum-jerk
 lift back in 1.5 s; hold. The approach is the same for every sphere and offset (001 §IV-A.3).
+"soft": SoftDelta at the soft preset with the ILC feedforward of 001 §III-C eq. 5, learned once
+per timing without the object and replayed with the LQR feedback; "rigid": PD set points on the
+same reference, raised by the static sag hold_torque / Kp (001 §IV-A.2-3).
 
-Robots and controllers (001 §IV-A.2-3):
-
-* "soft": SoftDelta at the soft preset, the decentralised ILC of 001 §III-C eq. 5 (the paper's
-  choice for this experiment): the feedforward is learned once per timing on the SoftDelta with
-  the gripper's and sensor's mass as a point payload and no object (learning with the fingers'
-  motion and the object is not what the paper did either: it learns the free trajectory), then
-  replayed with the LQR feedback in every trial.
-* "rigid": Rigid Delta, PD set points on the same joint reference, raised by the static sag
-  hold_torque / Kp at each end of the stroke (the board's PID has no steady-state error).
-
-Measurements:
-
-* F/T sensor: the reaction force of the sensor-gripper weld on the gripper, sampled at 500 Hz,
-  tared with its mean over the last 20 ms of the initial rest (gripper hanging still) and
-  low-passed at FT_BANDWIDTH: f(t) = LP[-(F(t) - F_0)], the force the environment (object,
-  stand, plate) exerts on the end-effector, expressed in W (= B axes; the platform translates).
-  ``peak_force`` = max |f(t)| over the contact and grasping phase (descent start to lift
-  start, 001 §IV-A.4), ``peak_force_x/y/z`` = f at that time (001 eq. 8).
-* success: the sphere's centre ends at least ``lift_threshold`` above its resting height after
-  the lift and the hold (so it was lifted off the stand and is still held).
-
-Deterministic: no random draws (the sweep seed is accepted and ignored); one diagram per trial.
+Measurements: the F/T reading (the reaction of the sensor-gripper weld, 500 Hz, tared at the end
+of the rest, low-passed at FT_BANDWIDTH) is the force the environment exerts on the end-effector,
+in W (= B axes); ``peak_force`` = max |f(t)| from the descent to the lift (001 §IV-A.4), and f at
+that time (001 eq. 8). Success: the sphere ends ``lift_threshold`` above its rest. In full:
+``urdf/softdelta/README.md``, "Grid-benchmark trial". Deterministic: no random draws (the sweep
+seed is accepted and ignored); one diagram per trial.
 """
 
 from __future__ import annotations
@@ -228,19 +213,19 @@ def run_grasp_trial(
     spool = builder.AddSystem(
         TrajectorySource(spool_closing(config.gripper, start=timing.bottom), 1)
     )
-    builder.Connect(spool.get_output_port(), cell.GetInputPort("spool_command"))
+    builder.Connect(spool.get_output_port(), cell.GetInputPort("softgripper.spool_command"))
     if config.robot == "soft":
         feedforward, (kp, kd), _ = learned_feedforward(timing)
         state_in, command = add_feedforward_pd(builder, reference, feedforward, kp, kd)
-        builder.Connect(cell.GetOutputPort("joint_state"), state_in)
-        builder.Connect(command, cell.GetInputPort("equilibrium_preset"))
+        builder.Connect(cell.GetOutputPort("softdelta.joint_state"), state_in)
+        builder.Connect(command, cell.GetInputPort("softdelta.equilibrium_preset"))
         start_command = handler.delta.hold_command(LIFTED_Q)
     else:
         sag_up = handler.delta.hold_command(LIFTED_Q)[:3] - LIFTED_Q
         sag_down = handler.delta.hold_command(GRASP_Q)[:3] - GRASP_Q
         raised = trial_reference(timing, LIFTED_Q + sag_up[0], GRASP_Q + sag_down[0])
         source = builder.AddSystem(TrajectorySource(raised, 1))
-        builder.Connect(source.get_output_port(), cell.GetInputPort("desired_state"))
+        builder.Connect(source.get_output_port(), cell.GetInputPort("softdelta.desired_state"))
         start_command = None
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
