@@ -50,7 +50,7 @@ class TrialRecord:
     finished_at: str
 
 
-def _json_default(value: object) -> object:
+def json_default(value: object) -> object:
     """Encode numpy scalars and arrays as plain JSON; reject anything else."""
     if isinstance(value, np.generic):
         return value.item()
@@ -65,7 +65,7 @@ def _encode(what: str, key: str, value: Mapping) -> str:
             f"{what} of trial {key!r} must be a mapping (dict), got {type(value).__name__}."
         )
     try:
-        return json.dumps(dict(value), sort_keys=True, default=_json_default)
+        return json.dumps(dict(value), sort_keys=True, default=json_default)
     except (TypeError, ValueError) as err:
         raise ValueError(
             f"{what} of trial {key!r} is not JSON-serialisable ({err}); return only str, int, "

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from workbench.core.atomic import write_bytes, write_text
+from workbench.core.store import json_default
 from workbench.devices.ffa_hand.grip_dataset import (
     FORMAT,
     IMU_COLUMNS,
@@ -210,14 +211,6 @@ def _check_trial(index: int, result: object) -> _Trial:
     )
 
 
-def _json_default(value: object) -> object:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"object of type {type(value).__name__} is not JSON serialisable")
-
-
 def _parquet_bytes(table: Any) -> bytes:
     import pyarrow.parquet as pq
 
@@ -287,7 +280,7 @@ def write_dataset(trials: Sequence[Mapping], out_dir: Path, metadata: Mapping) -
     if clash:
         raise ValueError(f"metadata uses the reserved keys {clash}; write_dataset sets them.")
     try:
-        user = json.loads(json.dumps(dict(metadata), allow_nan=False, default=_json_default))
+        user = json.loads(json.dumps(dict(metadata), allow_nan=False, default=json_default))
     except (TypeError, ValueError) as err:
         raise ValueError(f"metadata is not JSON-serialisable ({err}).") from err
 
