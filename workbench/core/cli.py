@@ -11,6 +11,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 DEFAULT_OUT = Path("runs")
+#: ``workbench reproduce`` exits with the number of failed analyses, at most this (exit codes
+#: above 125 mean "killed by a signal" to the shell).
+MAX_FAILED_EXIT = 125
 
 
 def _int_at_least(minimum: int, what: str):
@@ -206,9 +209,8 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     print(f"report: {report}")
     failed = [r.summary["analysis"] for r in results if not r.ok]
     if failed:
-        print(f"failed analyses: {', '.join(failed)}", file=sys.stderr)
-        return 1
-    return 0
+        print(f"{len(failed)} failed analyses: {', '.join(failed)}", file=sys.stderr)
+    return min(len(failed), MAX_FAILED_EXIT)  # the exit code says how many failed
 
 
 def cmd_view(args: argparse.Namespace) -> int:

@@ -184,13 +184,32 @@ def part(
     source: str = "the part's own fields",
     optional: bool = False,
 ) -> Any:
-    """A nested dataclass of ``part_type`` (validated by its own ``__post_init__``)."""
+    """A nested dataclass of ``part_type`` (validated by its own ``__post_init__``).
+
+    Without ``default``/``default_factory`` it defaults to ``part_type()`` when that needs no
+    argument, else it is required.
+    """
     domain = Domain(
         "", 0, 0, False, False, source, optional=optional, kind="part", part_type=part_type
     )
     if default_factory is None and default is None and not optional:
-        default_factory = part_type
+        if _constructible(part_type):
+            default_factory = part_type  # its own defaults
+        else:
+            default = REQUIRED  # a part that needs arguments has no default
     return _field(default, domain, default_factory)
+
+
+def _constructible(cls: type) -> bool:
+    """True if ``cls()`` needs no argument (a dataclass whose every init field has a default)."""
+    if not dataclasses.is_dataclass(cls):
+        return True
+    return all(
+        not f.init
+        or f.default is not dataclasses.MISSING
+        or f.default_factory is not dataclasses.MISSING
+        for f in dataclasses.fields(cls)
+    )
 
 
 def relation(method: Callable[[Any], str | None]) -> Callable[[Any], str | None]:

@@ -67,9 +67,22 @@ class RunOptions:
 
 
 def create_run_dir(out_root: Path, name: str) -> Path:
-    """A new, empty folder ``out_root/name/<UTC time>[-k]`` (never an existing one)."""
+    """A new, empty folder ``out_root/name/<UTC time>[-k]`` (never an existing one).
+
+    Raises:
+        ValueError: ``out_root`` (or a folder above it) is an existing file.
+    """
+    root = Path(out_root)
+    for folder in (root, *root.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                raise ValueError(
+                    f"output root {root}: {folder} is a file, not a folder; pass --out a folder "
+                    f"(it is created if missing)."
+                )
+            break
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    parent = Path(out_root) / name
+    parent = root / name
     parent.mkdir(parents=True, exist_ok=True)
     for k in range(1, 10_000):
         path = parent / (stamp if k == 1 else f"{stamp}-{k}")
@@ -270,7 +283,9 @@ def execute(
         sweep_root: where sweep stores live (default ``parent/sweeps``); shared between runs so
             an interrupted sweep resumes.
 
-    KeyboardInterrupt is recorded as status "interrupted" and re-raised.
+    Any exception is recorded, never reported "ok": KeyboardInterrupt as status "interrupted"
+    (and re-raised: the user asked to stop), everything else, SystemExit included (a C++
+    assertion in Drake surfaces as one), as status "failed" with its traceback, not raised.
     """
     parent = Path(parent)
     path = create_run_dir(parent, analysis.name)
@@ -283,7 +298,7 @@ def execute(
     except KeyboardInterrupt:
         status, error = "interrupted", "interrupted by the user (Ctrl-C)"
         raise
-    except Exception as exc:  # recorded in the run folder; reproduce carries on
+    except BaseException as exc:  # SystemExit too: recorded in the run folder; reproduce goes on
         status, error = "failed", "".join(traceback.format_exception(exc)).strip()
     finally:
         wall = time.perf_counter() - start

@@ -3,6 +3,12 @@
 One row per ``(sweep, key)``. Every :meth:`TrialStore.put` commits at once (WAL journal,
 ``synchronous=FULL``), so a sweep killed at any moment keeps every trial it finished and never
 holds a half-written one. Only the sweep process writes; workers only compute.
+
+One writer per store: an open store holds ``<store>.lock`` (:mod:`filelock`; the kernel drops
+it when its process dies) and names its holder in ``<store>.owner``. A second process waits for
+it and then resumes from what the first stored, or with a ``wait`` limit refuses, naming the
+holder. A store SQLite cannot read is moved aside as ``<store>.corrupt-<UTC time>`` and started
+afresh (its trials are recomputed), or with ``on_corrupt="raise"`` reported as an error.
 """
 
 from __future__ import annotations
@@ -10,7 +16,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import socket
 import sqlite3
+import sys
 import threading
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -21,6 +29,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from filelock import FileLock, Timeout
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS trials (
@@ -73,24 +82,132 @@ def _encode(what: str, key: str, value: Mapping) -> str:
         ) from err
 
 
+class StoreBusy(RuntimeError):
+    """Another process is writing the store (raised only when a ``wait`` limit runs out)."""
+
+
+class CorruptStore(ValueError):
+    """SQLite cannot read the store file (raised with ``on_corrupt="raise"``)."""
+
+
+def _holder(owner: Path) -> str:
+    """Who holds a store, from its ``.owner`` file (best effort: it may be mid-write)."""
+    try:
+        info = json.loads(owner.read_text())
+        return f"process {info['pid']} on {info['host']} (since {info['since']})"
+    except (OSError, ValueError, KeyError):
+        return "another process"
+
+
 class TrialStore:
     """SQLite store of finished sweep trials, one row per (sweep, key); every put commits at once.
 
     Args:
         path: database file; parent folders are created.
+        wait: [s] how long to wait for another process writing the same store; None waits as
+            long as it takes (saying so on stderr), 0 refuses at once.
+        on_corrupt: "move_aside" (default: keep the unreadable file as
+            ``<name>.corrupt-<UTC time>``, warn on stderr, start afresh) or "raise".
+
+    Raises:
+        StoreBusy: the store is still held by another process after ``wait`` seconds.
+        CorruptStore: with ``on_corrupt="raise"``, SQLite cannot read the file.
     """
 
-    def __init__(self, path: str | os.PathLike) -> None:
+    def __init__(
+        self, path: str | os.PathLike, *, wait: float | None = None, on_corrupt: str = "move_aside"
+    ) -> None:
+        if on_corrupt not in ("move_aside", "raise"):
+            raise ValueError(f"on_corrupt = {on_corrupt!r}; expected 'move_aside' or 'raise'.")
+        if wait is not None and not (isinstance(wait, (int, float)) and wait >= 0):
+            raise ValueError(f"wait = {wait!r} s must be None or a number >= 0.")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._lock = threading.Lock()
+        self._conn: sqlite3.Connection | None = None
+        self._owner = self.path.with_name(self.path.name + ".owner")
+        self._file_lock = FileLock(str(self.path) + ".lock")
+        self._acquire(wait)
+        try:
+            self._conn = self._open(on_corrupt)
+        except BaseException:
+            self._file_lock.release()
+            raise
+        self._owner.write_text(
+            json.dumps(
+                {
+                    "pid": os.getpid(),
+                    "host": socket.gethostname(),
+                    "since": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                }
+            )
+        )
+
+    def _acquire(self, wait: float | None) -> None:
+        """Hold the store's lock, waiting for another writer as ``wait`` says."""
+        try:
+            self._file_lock.acquire(timeout=0)
+            return
+        except Timeout:
+            holder = _holder(self._owner)
+        if wait == 0:
+            raise StoreBusy(
+                f"sweep store {self.path} is being written by {holder}; wait for it to finish "
+                f"(it stores every trial at once, and a rerun resumes from them) or use another "
+                f"--out folder."
+            )
+        print(
+            f"waiting for {holder} to finish writing {self.path}; this run then resumes from "
+            f"the trials it stored.",
+            file=sys.stderr,
+        )
+        try:
+            self._file_lock.acquire(timeout=-1 if wait is None else wait)
+        except Timeout:
+            raise StoreBusy(
+                f"sweep store {self.path} is still being written by {holder} after {wait} s."
+            ) from None
+
+    def _connect(self) -> sqlite3.Connection:
         # isolation_level=None: autocommit; each INSERT is its own durable transaction.
-        self._conn: sqlite3.Connection | None = sqlite3.connect(
+        conn = sqlite3.connect(
             self.path, isolation_level=None, check_same_thread=False, timeout=30.0
         )
-        self._conn.execute("PRAGMA journal_mode=WAL")
-        self._conn.execute("PRAGMA synchronous=FULL")
-        self._conn.execute(_SCHEMA)
+        try:
+            conn.execute("PRAGMA journal_mode=WAL")
+            conn.execute("PRAGMA synchronous=FULL")
+            conn.execute(_SCHEMA)
+            conn.execute("SELECT COUNT(*) FROM trials").fetchone()
+            if conn.execute("PRAGMA quick_check").fetchone()[0] != "ok":
+                raise sqlite3.DatabaseError("PRAGMA quick_check failed")
+        except BaseException:
+            conn.close()
+            raise
+        return conn
+
+    def _open(self, on_corrupt: str) -> sqlite3.Connection:
+        """The connection, after moving an unreadable store aside (or raising)."""
+        try:
+            return self._connect()
+        except sqlite3.DatabaseError as error:
+            problem = str(error)
+        if on_corrupt == "raise":
+            raise CorruptStore(
+                f"sweep store {self.path} cannot be read ({problem}). Move it aside or delete "
+                f"it (with its -wal and -shm files) and run again: its trials are recomputed."
+            )
+        stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+        aside = self.path.with_name(f"{self.path.name}.corrupt-{stamp}")
+        for suffix in ("", "-wal", "-shm"):
+            src = Path(str(self.path) + suffix)
+            if src.exists():
+                src.replace(Path(str(aside) + suffix))
+        print(
+            f"warning: sweep store {self.path} cannot be read ({problem}); moved it aside as "
+            f"{aside.name} and started a new store (its trials are recomputed).",
+            file=sys.stderr,
+        )
+        return self._connect()
 
     @property
     def _db(self) -> sqlite3.Connection:
@@ -176,11 +293,13 @@ class TrialStore:
         return pd.concat([base, nested], axis=1)
 
     def close(self) -> None:
-        """Close the database; further calls raise RuntimeError."""
+        """Close the database and release the store; further calls raise RuntimeError."""
         with self._lock:
             if self._conn is not None:
                 self._conn.close()
                 self._conn = None
+                self._owner.unlink(missing_ok=True)
+                self._file_lock.release()
 
     def __enter__(self) -> TrialStore:
         return self

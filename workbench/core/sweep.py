@@ -16,7 +16,7 @@ import time
 import uuid
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Future, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from workbench.core.parallel import pool_context
+from workbench.core.parallel import process_pool
 from workbench.core.quantity import relation, validate
 from workbench.core.store import TrialRecord, TrialStore
 
@@ -278,7 +278,7 @@ def _run_pool(
     seeds: dict[str, int],
     record: Recorder,
 ) -> None:
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=pool_context())
+    pool = process_pool(workers)
     futures: dict[Future, TrialSpec] = {}
     failure: TrialFailed | None = None
     broken: BaseException | None = None

@@ -118,6 +118,23 @@ def _positive(name: str, value: float, unit: str) -> float:
     return value
 
 
+#: [s] the shortest duration (and knot spacing) a trajectory here accepts. Drake's
+#: PiecewiseTrajectory needs breaks at least kEpsilonTime = 1e-10 s apart and asserts otherwise
+#: (which Python sees as SystemExit); 1 us leaves margin and is far below any joint motion of
+#: these devices, which step at 1 ms.
+MIN_DURATION = 1e-6
+
+
+def _duration(name: str, value: float) -> float:
+    value = _positive(name, value, "s")
+    if value < MIN_DURATION:
+        raise ValueError(
+            f"{name} = {value!r} s is shorter than MIN_DURATION = {MIN_DURATION:g} s, the shortest "
+            f"trajectory segment Drake can represent here; pass a duration >= {MIN_DURATION:g} s."
+        )
+    return value
+
+
 def _limit(name: str, value: ArrayLike | None, joints: int, unit: str) -> np.ndarray | None:
     """A per-joint positive limit broadcast to shape (joints,), or None."""
     if value is None:
@@ -158,7 +175,7 @@ def min_jerk_quintic(
     q1 = _finite_vector("q1", q1, "rad")
     if q0.shape != q1.shape:
         raise ValueError(f"q0 and q1 must have the same shape, got {q0.shape} and {q1.shape}")
-    T = _positive("duration", duration, "s")
+    T = _duration("duration", duration)
     if not math.isfinite(float(t0)):
         raise ValueError(f"t0 must be finite [s], got {t0}")
     t0 = float(t0)
@@ -331,6 +348,8 @@ def min_jerk_qp(
     if int(samples) != samples or samples < 4:
         raise ValueError(f"samples must be an integer >= 4, got {samples}")
     n = int(samples)
+    _duration("the waypoint spacing", float(np.min(np.diff(times))))
+    _duration("the knot spacing (times[-1] - times[0]) / samples", (times[-1] - times[0]) / n)
     joints = w_all.shape[1]
     v_lim = _limit("v_max", v_max, joints, "rad/s")
     a_lim = _limit("a_max", a_max, joints, "rad/s^2")

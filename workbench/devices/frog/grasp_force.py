@@ -23,7 +23,6 @@ import contextlib
 import math
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -31,7 +30,7 @@ import numpy as np
 
 from workbench.core.arrays import readonly
 from workbench.core.errors import SolverFailure
-from workbench.core.parallel import pool_context
+from workbench.core.parallel import process_pool
 from workbench.devices.frog.params.gripper import FrogParams
 
 Method = Literal["global", "multistart"]
@@ -205,12 +204,13 @@ def frog_grasp_force_bounds(
         raise ValueError(f"params must be a FrogParams, got {type(params).__name__}.")
     if method not in ("global", "multistart"):
         raise ValueError(f"method = {method!r} is not one of 'global', 'multistart'.")
-    if method == "global":
-        return _global_bounds(params)
+    # the multistart arguments are checked for every method, so a bad one never passes silently
     _check_positive_int("seeds", seeds)
     _check_positive_int("workers", workers)
-    if not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed = {seed!r} must be a non-negative integer.")
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be an integer >= 0 (a bool is not a seed).")
+    if method == "global":
+        return _global_bounds(params)
     return _multistart_bounds(
         params, seeds=seeds, seed=int(seed), solver=solver, workers=workers, progress=progress
     )
@@ -524,9 +524,7 @@ def _multistart_bounds(
         if workers == 1:
             results = (_solve_chunk(params, solver_id, chunk) for chunk in chunks)
         else:
-            pool = stack.enter_context(
-                ProcessPoolExecutor(min(workers, len(chunks)), mp_context=pool_context())
-            )
+            pool = stack.enter_context(process_pool(min(workers, len(chunks))))
             k = len(chunks)
             results = pool.map(_solve_chunk, [params] * k, [solver_id] * k, chunks)
         for part in results:

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from workbench.devices.softdelta.params.delta import SoftDeltaGeometry
+from workbench.devices.softdelta.params.delta import ARM_LIMITS, SoftDeltaGeometry
 
 #: [-] largest accepted condition number of the parallel (A) or serial (B) loop-closure matrix,
 #: both made dimensionless (see :func:`conditioning`). ASSUMPTION: at 1e3 the loop closure
@@ -51,11 +51,23 @@ def _legs(g: SoftDeltaGeometry) -> tuple[NDArray[np.float64], NDArray[np.float64
 
 
 def _as_poses(x: ArrayLike, name: str, unit: str) -> NDArray[np.float64]:
-    arr = np.asarray(x, dtype=float)
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} = {x!r} must be numbers [{unit}], shape (3,) or (N, 3)."
+        ) from None
     if arr.ndim not in (1, 2) or arr.shape[-1] != 3:
         raise ValueError(f"{name} must have shape (3,) or (N, 3) [{unit}], got shape {arr.shape}.")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} = {arr.tolist()} [{unit}] contains non-finite values.")
+    outside = np.abs(arr) > math.pi
+    if unit == "rad" and np.any(outside):
+        pose, _ = _first_bad(arr, np.any(outside, axis=-1))
+        raise ValueError(
+            f"{name} = {pose} rad is outside the joint angle domain [-pi, pi] rad (an angle "
+            f"beyond pi repeats a pose; the arms' hard stops are ARM_LIMITS = {ARM_LIMITS} rad)."
+        )
     return arr
 
 

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from workbench.core.urdf_text import inertial, number
 from workbench.devices.softdelta.params.delta import (
+    ARM_LIMITS,
     ARM_MASS,
     ELBOW_MASS,
     PLATFORM_MASS,
@@ -51,8 +52,6 @@ ARM_DAMPING = 0.3
 #: [N s/m] viscous damping of each prismatic coordinate: friction of the 12 passive revolutes of
 #: the parallelograms, ASSUMPTION (small: a 1 kg platform has a 1 s time constant).
 CHAIN_DAMPING = 1.0
-#: [rad] arm joint limits (hard stops, ASSUMPTION: well outside the workspace used in 001 §IV).
-ARM_LIMITS = (-1.5, 1.5)
 #: [m] prismatic limits of p_BoPo_B: x, y in +-0.35 (inside the 1 m frame), z from just above the
 #: frame bottom to 0.2 m below the base (ASSUMPTION: stops only reached without constraints).
 XY_LIMIT = 0.35

@@ -46,6 +46,8 @@ ANGLE_BOUND = math.pi
 #: The angle columns, L1..L20 (the Leap DOFs L-1..L-20 of 002 Fig. 2b).
 ANGLE_COLUMNS: tuple[str, ...] = tuple(f"L{i + 1}" for i in range(len(LEAP_DOFS)))
 #: The header, in order.
+#: The Leap Motion Controller tracks at most two hands (the format's two confidence columns).
+MAX_HANDS = 2
 COLUMNS: tuple[str, ...] = ("time_s", "hand_count", "confidence_1", "confidence_2", *ANGLE_COLUMNS)
 
 
@@ -73,8 +75,8 @@ def _frame_problem(
         return (
             f"time_s = {t!r} s is not after the previous frame's {t_prev!r} s (strictly increasing)"
         )
-    if count < 0:
-        return f"hand_count = {count} must be >= 0"
+    if not 0 <= count <= MAX_HANDS:
+        return f"hand_count = {count} must be 0, 1 or 2 (the Leap Motion tracks two hands)"
     for h in range(2):
         c = conf[h]
         name = f"confidence_{h + 1}"
@@ -146,6 +148,8 @@ class LeapRecording:
             return "hand_count must be finite integers >= 0."
         if counts.size and np.any(counts.astype(float) != np.round(counts.astype(float))):
             return "hand_count must be integers >= 0."
+        if counts.size and np.any((counts.astype(float) < 0) | (counts.astype(float) > MAX_HANDS)):
+            return f"hand_count must be 0, 1 or 2 (the Leap Motion tracks {MAX_HANDS} hands)."
         return None
 
     @relation
@@ -309,6 +313,12 @@ def _frame(path: Path, line_no: int, raw: str) -> tuple[float, int, tuple[float,
         raise RecordingFormatError(
             path, line_no, f"hand_count = {count_text!r} must be an integer >= 0"
         ) from None
+    if not 0 <= count <= MAX_HANDS:
+        raise RecordingFormatError(
+            path,
+            line_no,
+            f"hand_count = {count} must be 0, 1 or 2 (the Leap Motion tracks two hands)",
+        )
     conf = np.array([_number(path, line_no, f"confidence_{h + 1}", cells[2 + h]) for h in (0, 1)])
     row = np.array(
         [_number(path, line_no, c, v) for c, v in zip(ANGLE_COLUMNS, cells[4:], strict=True)]
@@ -324,6 +334,8 @@ def load_recording(path: str | os.PathLike) -> LeapRecording:
         FileNotFoundError: no such file.
     """
     path = Path(path)
+    if path.is_dir():
+        raise RecordingFormatError(path, 0, "is a folder; pass the recording's .csv file")
     try:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:

@@ -26,6 +26,9 @@ from workbench.core.quantity import quantity, relation, validate
 
 #: [rad] grasp configuration of each actuated joint, 001 §IV-A.3 and §IV-B (q_i = -0.2443 rad).
 GRASP_Q: float = -0.2443
+#: [rad] arm joint limits (hard stops, ASSUMPTION: well outside the workspace used in 001 §IV);
+#: the kinematics reject angles outside them.
+ARM_LIMITS = (-1.5, 1.5)
 #: [rad] lifted (start) configuration of each actuated joint, 001 §IV-A.3 (0.7854 rad = pi/4).
 LIFTED_Q: float = 0.7854
 #: [m] edge of the cubic frame that carries the robot, 001 §III (1 x 1 x 1 m structure).

@@ -255,11 +255,21 @@ def unloaded_angle(equilibrium: ArrayLike, preset: ArrayLike, p: QbMoveParams) -
     return _out(0.5 * (lo + hi))
 
 
-def stiffness_at_rest(preset: ArrayLike, p: QbMoveParams) -> ArrayLike:
-    """[N m/rad] sigma at the unloaded link angle for preset ``preset`` [rad] (q_eq-free)."""
-    pre = _arr(preset)
+def _stiffness_at_rest(pre: np.ndarray, p: QbMoveParams) -> ArrayLike:
+    """:func:`stiffness_at_rest` without the preset check (used to find the preset limit)."""
     q0 = _arr(unloaded_angle(np.zeros_like(pre), pre, p))
     return spring_stiffness(q0, pre, -pre, p)
+
+
+def stiffness_at_rest(preset: ArrayLike, p: QbMoveParams) -> ArrayLike:
+    """[N m/rad] sigma at the unloaded link angle for preset ``preset`` [rad] (q_eq-free).
+
+    Raises:
+        ValueError: a preset outside [0, ``p.max_preset``] rad.
+    """
+    pre = _arr(preset)
+    _check_preset(pre, p)
+    return _stiffness_at_rest(pre, p)
 
 
 def _preset_for_stiffness(sigma: np.ndarray, p: QbMoveParams) -> np.ndarray:
@@ -267,13 +277,13 @@ def _preset_for_stiffness(sigma: np.ndarray, p: QbMoveParams) -> np.ndarray:
     # sigma_rest >= max(a_i k_i) cosh(a_min p) / 2-ish: bracket by doubling until above target
     hi = np.full_like(sigma, 0.5)
     for _ in range(60):
-        low_side = _arr(stiffness_at_rest(hi, p)) < sigma
+        low_side = _arr(_stiffness_at_rest(hi, p)) < sigma
         if not np.any(low_side):
             break
         hi = np.where(low_side, 2.0 * hi, hi)
     for _ in range(_BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
-        below = _arr(stiffness_at_rest(mid, p)) < sigma
+        below = _arr(_stiffness_at_rest(mid, p)) < sigma
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return 0.5 * (lo + hi)
 
