@@ -105,6 +105,7 @@ def _required_examples() -> dict[str, dict]:
         "FFAObject": {f.name: getattr(ffa, f.name) for f in dataclasses.fields(ffa)},
         "HandDof": {f.name: getattr(dof, f.name) for f in dataclasses.fields(dof)},
         "GraspLiftConfig": {"obj": ObjectSpec("ball", "sphere", (0.05,), 0.1)},
+        "SphereSpec": {"name": "big-heavy", "diameter": 0.09, "mass": 0.5},
     }
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from workbench.core.paths import load_module, resource_dir
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import count, flag, quantity, validate
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class Case:
     scale: float = quantity(1.0, unit="-", low=0.0, low_open=True, source="work per run")
     baseline: str | None = None
     setup: Callable[[], Any] | None = None
-    warmup: bool = True
+    warmup: bool = flag(True, source="time after one untimed call (imports, caches)")
 
     def __post_init__(self) -> None:
         validate(self)

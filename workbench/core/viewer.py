@@ -166,6 +166,11 @@ def _record_build(entry: Device, meshcat: Meshcat, record: Path, duration: float
     if built.prepare is not None:
         built.prepare(simulator.get_mutable_context())
     frame_camera(meshcat, built.plant)
+    return _record(meshcat, simulator, duration, record)
+
+
+def _record(meshcat: Meshcat, simulator: Simulator, duration: float, record: Path) -> Path:
+    """Simulate ``duration`` [s] into ``meshcat``'s animation and write it to ``record``."""
     meshcat.StartRecording()
     simulator.Initialize()
     simulator.AdvanceTo(duration)
@@ -187,17 +192,10 @@ def _show(
     """Build the device diagram into ``meshcat``; record it or run the sliders."""
     builder = DiagramBuilder()
     plant, scene_graph = add_scene(builder, scene, root=root)
-    visualizer = MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
+    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat)
     frame_camera(meshcat, plant)
     if record is not None:
-        diagram = builder.Build()
-        simulator = Simulator(diagram)
-        visualizer.StartRecording()
-        simulator.AdvanceTo(duration)
-        visualizer.StopRecording()
-        visualizer.PublishRecording()
-        atomic.write_text(record, meshcat.StaticHtml())
-        return record
+        return _record(meshcat, Simulator(builder.Build()), duration, record)
     sliders = builder.AddSystem(JointSliders(meshcat, plant))
     diagram = builder.Build()
     print(f"{device}: open {meshcat.web_url()} ; move the joint sliders; Ctrl-C or Stop ends.")

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from workbench.core.atomic import write_bytes, write_text
+from workbench.core.atomic import umask, write_bytes, write_text
 from workbench.core.store import json_default
 from workbench.devices.ffa_hand.grip_dataset import (
     FORMAT,
@@ -311,7 +311,7 @@ def write_dataset(trials: Sequence[Mapping], out_dir: Path, metadata: Mapping) -
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp", dir=out_dir.parent))
     try:
-        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give the usual permissions
+        os.chmod(tmp, 0o777 & ~umask())  # mkdtemp makes 0700; give the usual permissions
         for name, data in blobs.items():
             write_bytes(tmp / name, data)
         write_text(tmp / METADATA_FILE, meta_text)  # last: a folder without it never loads
@@ -320,12 +320,6 @@ def write_dataset(trials: Sequence[Mapping], out_dir: Path, metadata: Mapping) -
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out_dir
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
 
 
 def _check_replaceable(out_dir: Path) -> None:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from workbench.core.quantity import count, quantity, validate
+from workbench.core.quantity import REQUIRED, count, quantity, validate
 
 __all__ = [
     "SIZES",
@@ -49,9 +49,18 @@ class SphereSpec:
         diameter: [m]. mass: [kg].
     """
 
+    __validate_label__ = "name"
+
     name: str
-    diameter: float
-    mass: float
+    diameter: float = quantity(
+        REQUIRED, unit="m", low=0.0, high=1.0, low_open=True, source="001 §IV-A, the six spheres"
+    )
+    mass: float = quantity(
+        REQUIRED, unit="kg", low=0.0, high=50.0, low_open=True, source="001 §IV-A, the six spheres"
+    )
+
+    def __post_init__(self) -> None:
+        validate(self)
 
     @property
     def radius(self) -> float:
